@@ -24,28 +24,29 @@ import math
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
 from mirosot_sim.field import Field
+from mirosot_sim.geometry import wrap_angle
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.expectations import ExpectationTracker
 from mirosot_sim.match.formations import Placement as RefereePlacement
 from mirosot_sim.match.formations import own_side
 from mirosot_sim.match.overlays import PathOverlay
-from mirosot_sim.match.pilot import Pilot, PilotStats, drive_all
+from mirosot_sim.match.pilot import Pilot, PilotStats, RobotScene, drive_all
 from mirosot_sim.match.referee import Referee
 from mirosot_sim.match.scenario import Scenario
 from mirosot_sim.match.script import Timeline, kick_velocity, to_command
 from mirosot_sim.physics import World
 from mirosot_sim.physics.snapshot import AWAY, BALL_ID, HOME, Snapshot, team_of
-from mirosot_sim.planning import Obstacle
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import Command, HitBall, Hold, PlanTo, mirrored
 from mirosot_sim.strategy.registry import make_strategy
 from mirosot_sim.vision import Camera, Estimate, Estimator
+from mirosot_sim.vision.camera import frozen
 
 TEAMS = (HOME, AWAY)
 #: A wheel slipping faster than this counts as skidding for the skid-time metric (m/s).
@@ -113,6 +114,13 @@ class MatchResult:
         }
 
 
+class _ViewRows(NamedTuple):
+    """One frame's robots (in ``robot_ids`` order) and ball (x, y, vx, vy) for the views."""
+
+    robots: list[RobotView]
+    ball: tuple[float, float, float, float]
+
+
 @dataclass
 class _Metrics:
     skid_time_s: float = 0.0
@@ -156,6 +164,7 @@ class Match:
         }
         self._pilot_list = [self.pilots[rid] for rid in self.robot_ids]
         self._is_home = [team_of(rid) == HOME for rid in self.robot_ids]
+        self._team_ids = {t: [r for r in self.robot_ids if team_of(r) == t] for t in TEAMS}
         self._robot_radius = cfg.robot.size_m * math.sqrt(2.0) / 2.0  # r_ob of Eq. (21b)
         self.timeline = Timeline(scenario.script)
         self.overrides: dict[str, Command] = {}
@@ -237,12 +246,9 @@ class Match:
 
     def _set_obstacles(self, estimate: Estimate) -> None:
         """Every robot's obstacles: the others as estimated (pose and velocity, field frame)."""
-        everyone = [
-            Obstacle(float(p[0]), float(p[1]), float(v[0]), float(v[1]), self._robot_radius)
-            for p, v in zip(estimate.robot_pose, estimate.robot_velocity, strict=True)
-        ]
+        scene = RobotScene(estimate.robot_pose, estimate.robot_velocity, self._robot_radius)
         for k, pilot in enumerate(self._pilot_list):
-            pilot.obstacles = everyone[:k] + everyone[k + 1 :]
+            pilot.scene, pilot.scene_index = scene, k
 
     def _script(self, c: Any) -> None:
         if c.target == BALL_ID:
@@ -264,12 +270,13 @@ class Match:
 
     def _decide(self, estimate: Estimate) -> dict[str, Command]:
         out: dict[str, Command] = {}
+        rows = self._view_rows(estimate)
         for team in TEAMS:
-            ids = [r for r in self.robot_ids if team_of(r) == team]
+            ids = self._team_ids[team]
             if not ids:
                 continue
             frame = self.frame_of(team)
-            view = self._view(estimate.for_team(frame), team)
+            view = self._view(estimate.t_s, rows[frame], team)
             spec = self.scenario.teams[team]
             try:
                 decided: dict[str, Command] = dict(self.strategies[team].decide(view))
@@ -296,26 +303,43 @@ class Match:
                 out[rid] = mirrored(cmd) if frame == AWAY else cmd
         return out
 
-    def _view(self, est: Estimate, team: str) -> TeamView:
+    def _view_rows(self, est: Estimate) -> dict[str, _ViewRows]:
+        """The estimate's robots and ball in each frame, as plain floats (both teams read the
+        same estimate; the away frame is the field rotated by pi about the centre, as in
+        ``Estimate.for_team``)."""
+        home = [
+            RobotView(rid, *pose, *vel)
+            for rid, pose, vel in zip(
+                est.robot_ids, est.robot_pose.tolist(), est.robot_velocity.tolist(), strict=True
+            )
+        ]
+        bx, by = est.ball_position.tolist()
+        bvx, bvy = est.ball_velocity.tolist()
+        away = [
+            RobotView(r.id, -r.x, -r.y, wrap_angle(r.theta + math.pi), -r.vx, -r.vy, r.omega)
+            for r in home
+        ]
+        return {
+            HOME: _ViewRows(home, (bx, by, bvx, bvy)),
+            AWAY: _ViewRows(away, (-bx, -by, -bvx, -bvy)),
+        }
+
+    def _view(self, t_s: float, rows: _ViewRows, team: str) -> TeamView:
         own: list[RobotView] = []
         opp: list[RobotView] = []
-        for rid, home, pose, vel in zip(
-            est.robot_ids,
-            self._is_home,
-            est.robot_pose.tolist(),
-            est.robot_velocity.tolist(),
-            strict=True,
-        ):
-            (own if home == (team == HOME) else opp).append(RobotView(rid, *pose, *vel))
+        mine = team == HOME
+        for robot, home in zip(rows.robots, self._is_home, strict=True):
+            (own if home == mine else opp).append(robot)
+        bx, by, bvx, bvy = rows.ball
         score = self.referee.score
         other = AWAY if team == HOME else HOME
         return TeamView(
-            t_s=est.t_s,
+            t_s=t_s,
             team=team,
             own=tuple(own),
             opponents=tuple(opp),
-            ball_position=est.ball_position,
-            ball_velocity=est.ball_velocity,
+            ball_position=frozen(np.array((bx, by))),
+            ball_velocity=frozen(np.array((bvx, bvy))),
             field=self.field,
             config=self.config,
             score_own=score[team],

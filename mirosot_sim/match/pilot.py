@@ -130,6 +130,27 @@ class Track(NamedTuple):
 Drive = Wheels | Body | PoseGoal | Track
 
 
+class RobotScene:
+    """Every robot as an obstacle for the others at one tick (field frame; m, m/s), built on
+    first use: on most ticks no pilot re-plans or re-checks a plan, and none needs it."""
+
+    def __init__(self, poses: np.ndarray, velocities: np.ndarray, radius_m: float) -> None:
+        self._poses, self._velocities, self._radius = poses, velocities, radius_m
+        self._all: list[Obstacle] | None = None
+
+    def others(self, index: int) -> list[Obstacle]:
+        """Every robot but the one in row ``index``."""
+        if self._all is None:
+            r = self._radius
+            self._all = [
+                Obstacle(x, y, vx, vy, r)
+                for (x, y, _), (vx, vy, _) in zip(
+                    self._poses.tolist(), self._velocities.tolist(), strict=True
+                )
+            ]
+        return self._all[:index] + self._all[index + 1 :]
+
+
 @dataclass
 class PilotStats:
     """Counters for the match metrics."""
@@ -165,8 +186,10 @@ class Pilot:
         self.plan: Plan | AvoidedPlan | None = None  # what the robot follows
         self.avoided: AvoidedPlan | None = None  # the avoidance's answer, for re-checks
         self._walls: Field | None = None  # the boundary it was checked against
-        #: Other robots as obstacles (field frame), set by the match loop each tick.
-        self.obstacles: list[Obstacle] = []
+        #: The robots as estimated this tick (field frame), set by the match loop; this pilot's
+        #: obstacles are the others.
+        self.scene: RobotScene | None = None
+        self.scene_index = 0
         self.avoidance = (
             AvoidanceSettings.from_config(config) if config.planner.avoid_obstacles else None
         )
@@ -194,6 +217,13 @@ class Pilot:
         self.avoided = None
         self.plan_target = None
         self._fresh = True
+
+    @property
+    def obstacles(self) -> list[Obstacle]:
+        """The other robots as obstacles this tick (field frame)."""
+        if self.scene is None:
+            return []
+        return self.scene.others(self.scene_index)
 
     def set_command(self, command: Command) -> None:
         if command != self.command:
@@ -311,12 +341,10 @@ class Pilot:
         ref = self.plan.sample(tau)
         if math.hypot(ref.x - pose[0], ref.y - pose[1]) > REPLAN_DEVIATION_M:
             return True
-        if (
-            self.avoided is not None
-            and self.obstacles
-            and (self.tick - self.last_plan_tick) % RECHECK_TICKS == 0
-        ):  # keep a plan whose rest is still safe against the fresh estimates
-            return not self.avoided.recheck(tau, self.obstacles, self._walls).safe
+        if self.avoided is not None and (self.tick - self.last_plan_tick) % RECHECK_TICKS == 0:
+            # keep a plan whose rest is still safe against the fresh estimates
+            obstacles = self.obstacles
+            return bool(obstacles) and not self.avoided.recheck(tau, obstacles, self._walls).safe
         return False
 
     def _replan(self, t_s: float, pose: np.ndarray, velocity: np.ndarray, cmd: PlanTo) -> None:
