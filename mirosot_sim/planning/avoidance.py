@@ -948,7 +948,13 @@ def plan_avoiding(
     tested = solver.route((chain,), (), 0.0)
     notes: list[str] = []
     if field is not None and scene.r_m < settings.r_m:
-        notes.append(f"P or S is {scene.r_m:.4f} m from the wall: r_m lowered to that")
+        notes.append(f"P or S is nearer the wall than r_m: r_m lowered to {scene.r_m:.4f} m")
+    for j in scene.lowered.tolist():
+        o = scene.obstacles[j]
+        notes.append(
+            f"P is inside the margin of the obstacle at ({o.x:.3f}, {o.y:.3f}) m: its r_o "
+            f"lowered to {scene.r_o[j]:.4f} m"
+        )
     if tested.clear:  # the common case: nothing in the way
         return AvoidedPlan(
             plan, tested, tested, scene.obstacles, settings, 0, field is not None, tuple(notes)

@@ -211,7 +211,9 @@ class Scene:
         settings: AvoidanceSettings,
         ends: FloatArray,
     ) -> None:
-        """``ends``: P and S (2 x 2); the wall margin is lowered to where they already are."""
+        """``ends``: P and S (2 x 2). Margins are lowered to where the motion already is: the
+        wall margin to P's or S's distance from the wall, an obstacle's margin to P's distance
+        from it (each less the clearance slack, so that P itself passes)."""
         self.obstacles = tuple(obstacles)
         self.settings = settings
         k = len(self.obstacles)
@@ -220,6 +222,12 @@ class Scene:
             k, 2
         )
         self.r_o = np.array([settings.r_o(o.radius) for o in self.obstacles], dtype=float)
+        # A robot already inside a margin at P (in contact, pushing) cannot leave it at once:
+        # that margin is lowered to where it is, so the motion may keep or open the gap but
+        # not close it (as r_m below); otherwise no motion at all would be safe.
+        start_gap = np.hypot(*(self.centres - ends[0]).T) - CLEARANCE_SLACK_M
+        self.lowered = np.flatnonzero(start_gap < self.r_o)
+        self.r_o[self.lowered] = start_gap[self.lowered]
         self.moving = np.array([o.moving for o in self.obstacles], dtype=bool)
         self.any_moving = bool(self.moving.any())
         self._limit = (self.r_o + CLEARANCE_SLACK_M)[:, None]
@@ -229,8 +237,8 @@ class Scene:
         if field is not None:
             guard = WallGuard(field, settings.r_m + CLEARANCE_SLACK_M)
             end_distance = float(guard.distance(ends).min())  # exact when below r_m
-            if end_distance < settings.r_m:
-                self.r_m = end_distance
+            if end_distance < settings.r_m + CLEARANCE_SLACK_M:  # P or S is nearer: lowered
+                self.r_m = end_distance - CLEARANCE_SLACK_M
                 guard = WallGuard(field, self.r_m + CLEARANCE_SLACK_M)
             self.wall = guard
 

@@ -92,11 +92,41 @@ def test_collision_test_is_in_time(limits: Limits, settings: AvoidanceSettings) 
 def test_closest_approach_between_samples(settings: AvoidanceSettings) -> None:
     """Two samples 1 s apart, the obstacle passing between them: the interval's closest
     approach is found, not just the samples'."""
-    scene = Scene([Obstacle(0.0, 0.05)], None, settings, np.zeros((2, 2)))
-    v = scene.check(np.array([[-1.0, 0.0], [1.0, 0.0]]), np.array([0.0, 1.0]))
+    path = np.array([[-1.0, 0.0], [1.0, 0.0]])
+    scene = Scene([Obstacle(0.0, 0.05)], None, settings, path)
+    v = scene.check(path, np.array([0.0, 1.0]))
     assert v.distances[0] == pytest.approx(0.05)
     assert v.at_s[0] == pytest.approx(0.5)
     assert not v.safe
+
+
+def test_a_start_inside_a_margin_lowers_it_to_the_gap(
+    limits: Limits, field, settings: AvoidanceSettings
+) -> None:  # type: ignore[no-untyped-def]
+    """A robot touching another (8 cm apart, inside r_o = 0.1161 m) may open the gap but not
+    close it: the margin is lowered to the gap at P, so leaving is safe, pushing on is not,
+    and the avoidance plans the way out at once instead of searching in vain."""
+    other = Obstacle(0.08, 0.0)
+    away = np.array([[0.0, 0.0], [-0.5, 0.0]])
+    scene = Scene([other], None, settings, away)
+    assert scene.r_o[0] == pytest.approx(0.08 - 2e-4)
+    assert scene.check(away, np.array([0.0, 1.0])).safe
+    towards = np.array([[0.0, 0.0], [0.04, 0.05]])  # past it, closing the gap on the way
+    assert not scene.check(towards, np.array([0.0, 1.0])).safe
+    sideways = np.array([[0.0, 0.0], [0.0, 0.05]])  # square to the line between them: opens
+    assert Scene([other], None, settings, sideways).check(sideways, np.array([0.0, 1.0])).safe
+    ap = plan_avoiding(
+        (0.0, 0.0, math.pi),
+        0.0,
+        (-0.5, 0.1, math.pi),
+        0.5,
+        limits,
+        [other],
+        field,
+        settings=settings,
+    )
+    assert ap.scheme == "none" and ap.safe and ap.evaluations == 0
+    assert any("lowered to 0.0798 m" in n for n in ap.notes)
 
 
 def test_nothing_in_the_way_is_the_plan_itself(
