@@ -1,11 +1,12 @@
 """Expectations that make a scenario a regression test, tracked tick by tick and judged at the end.
 
-Each tracker reads the ground-truth snapshot after every camera tick (cheap numpy work) and the
+Each tracker reads the ground-truth snapshot after every camera tick (a few microseconds) and the
 match's events; ``results()`` gives ``{name, passed, detail}`` per expectation. Metres, seconds.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -32,7 +33,7 @@ class ExpectationTracker:
         self._arrive: dict[int, dict[str, Any]] = {}
         self._clearance: dict[int, float] = {}
         self._slip: dict[int, float] = {}
-        self._pairs: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._pairs: dict[int, list[tuple[int, int]]] = {}  # robot rows, for min_clearance
         for i, e in enumerate(self.expectations):
             if e.kind == "arrive":
                 self._arrive[i] = {"best": math.inf, "t": None, "heading_err": None}
@@ -40,8 +41,7 @@ class ExpectationTracker:
                 self._clearance[i] = math.inf
                 ids = e.args.get("robots") or self.robot_ids
                 idx = [self.robot_ids.index(r) for r in ids if r in self.robot_ids]
-                a, b = np.triu_indices(len(idx), k=1)
-                self._pairs[i] = (np.array(idx)[a], np.array(idx)[b])
+                self._pairs[i] = list(itertools.combinations(idx, 2))
             elif e.kind == "no_skid":
                 self._slip[i] = 0.0
 
@@ -61,11 +61,15 @@ class ExpectationTracker:
                 if "heading_rad" in args:
                     err = (theta - args["heading_rad"] + math.pi) % (2 * math.pi) - math.pi
                     state["heading_err"] = abs(err)
-        for i, (a, b) in self._pairs.items():
-            if a.size:
-                p = snap.robot_pose[:, :2]
-                gap = np.hypot(*(p[a] - p[b]).T).min() - self.size_m
-                self._clearance[i] = min(self._clearance[i], float(gap))
+        if self._pairs:
+            poses = snap.robot_pose.tolist()
+        for i, pairs in self._pairs.items():
+            if pairs:  # plain floats: a few pairs cost less than numpy's per-call overhead
+                d2 = min(
+                    (poses[a][0] - poses[b][0]) ** 2 + (poses[a][1] - poses[b][1]) ** 2
+                    for a, b in pairs
+                )
+                self._clearance[i] = min(self._clearance[i], math.sqrt(d2) - self.size_m)
         for i in self._slip:
             if t > self.expectations[i].args.get("before_s", math.inf):
                 continue

@@ -225,11 +225,12 @@ class Match:
         pilots = self._pilot_list
         if self.config.planner.avoid_obstacles:
             self._set_obstacles(estimate)
+        poses, velocities = estimate.robot_pose.tolist(), estimate.robot_velocity.tolist()
         drives = []
-        for k, pilot in enumerate(pilots):  # estimate rows are in robot_ids order
-            pilot.set_command(commands.get(pilot.robot_id, pilot.command))
-            drives.append(pilot.drive(t, estimate.robot_pose[k], estimate.robot_velocity[k]))
-        self.world.set_wheel_targets(drive_all(pilots, drives, estimate.robot_pose))
+        for pilot, pose, velocity in zip(pilots, poses, velocities, strict=True):
+            pilot.set_command(commands.get(pilot.robot_id, pilot.command))  # rows: robot_ids order
+            drives.append(pilot.drive(t, pose, velocity))
+        self.world.set_wheel_targets(drive_all(pilots, drives, poses))
         goal_side = self.world.step_tick()
         self.restart = None
         snap = self.world.snapshot()
@@ -354,10 +355,13 @@ class Match:
         d.update(snap.ball_position.tobytes())
         d.update(snap.ball_velocity.tobytes())
         self._ticks += 1
-        slip = np.hypot(snap.wheel_slip[..., 0], snap.wheel_slip[..., 1])
-        self._metrics.skid_time_s += self._dt * int(
-            np.count_nonzero(slip.max(axis=1) > SKID_SLIP_MPS)
+        skid2 = SKID_SLIP_MPS * SKID_SLIP_MPS
+        skidding = sum(  # robots with a wheel slipping faster than SKID_SLIP_MPS
+            1
+            for ll, lt, rl, rt in snap.wheel_slip.reshape(-1, 4).tolist()
+            if ll * ll + lt * lt > skid2 or rl * rl + rt * rt > skid2
         )
+        self._metrics.skid_time_s += self._dt * skidding
         self.expect.observe(snap)
         for o in self.observers:
             o.on_tick(self, snap)

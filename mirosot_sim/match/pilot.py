@@ -234,7 +234,7 @@ class Pilot:
             self.command = command
 
     # --- per tick ---------------------------------------------------------------------------
-    def drive(self, t_s: float, pose: np.ndarray, velocity: np.ndarray) -> Drive:
+    def drive(self, t_s: float, pose: Sequence[float], velocity: Sequence[float]) -> Drive:
         """What this robot's wheels should do this tick, for :func:`drive_all` to carry out."""
         self.tick += 1
         if self._fresh:  # start the command shaping from how the robot really moves
@@ -254,7 +254,7 @@ class Pilot:
         assert isinstance(cmd, PlanTo)
         return self._follow(t_s, pose, velocity, cmd)
 
-    def _go_to(self, pose: np.ndarray, cmd: GoToPose) -> PoseGoal:
+    def _go_to(self, pose: Sequence[float], cmd: GoToPose) -> PoseGoal:
         theta = cmd.theta
         if theta is None:
             theta = math.atan2(cmd.y - pose[1], cmd.x - pose[0])
@@ -262,7 +262,7 @@ class Pilot:
         return PoseGoal(cmd.x, cmd.y, theta, speed)
 
     def _waypoints(
-        self, t_s: float, pose: np.ndarray, velocity: np.ndarray, cmd: FollowWaypoints
+        self, t_s: float, pose: Sequence[float], velocity: Sequence[float], cmd: FollowWaypoints
     ) -> Drive:
         points = cmd.points
         while (
@@ -278,7 +278,9 @@ class Pilot:
         heading = math.atan2(ny - y, nx - x)
         return self._follow(t_s, pose, velocity, PlanTo(x, y, heading, cmd.speed_mps))
 
-    def _follow(self, t_s: float, pose: np.ndarray, velocity: np.ndarray, cmd: PlanTo) -> Drive:
+    def _follow(
+        self, t_s: float, pose: Sequence[float], velocity: Sequence[float], cmd: PlanTo
+    ) -> Drive:
         if self._needs_plan(t_s, pose, cmd):
             self._replan(t_s, pose, velocity, cmd)
         assert self.plan is not None
@@ -316,7 +318,7 @@ class Pilot:
         omega = min(max(omega, self.last_omega - dw), self.last_omega + dw)
         return v, omega
 
-    def _needs_plan(self, t_s: float, pose: np.ndarray, cmd: PlanTo) -> bool:
+    def _needs_plan(self, t_s: float, pose: Sequence[float], cmd: PlanTo) -> bool:
         if self.plan is None or self.plan_target is None:
             return True
         if self.tick - self.last_plan_tick < MIN_REPLAN_TICKS:
@@ -347,7 +349,9 @@ class Pilot:
             return bool(obstacles) and not self.avoided.recheck(tau, obstacles, self._walls).safe
         return False
 
-    def _replan(self, t_s: float, pose: np.ndarray, velocity: np.ndarray, cmd: PlanTo) -> None:
+    def _replan(
+        self, t_s: float, pose: Sequence[float], velocity: Sequence[float], cmd: PlanTo
+    ) -> None:
         heading = float(pose[2])
         v0 = max(0.0, math.cos(heading) * velocity[0] + math.sin(heading) * velocity[1])
         v0 = min(v0, self.limits.vmax)
@@ -430,13 +434,15 @@ class Pilot:
         return bool(self.field.signed_distance(plan.points[::4]).min() >= margin)
 
 
-def drive_all(pilots: Sequence[Pilot], drives: Sequence[Drive], poses: np.ndarray) -> np.ndarray:
+def drive_all(
+    pilots: Sequence[Pilot], drives: Sequence[Drive], poses: Sequence[Sequence[float]]
+) -> np.ndarray:
     """Carry out every robot's drive (N x 2 wheel set-points, m/s) from the estimated ``poses``
-    (N x 3): the pose controller, the tracking controller, the traction shaping and the wheel
-    limit, in plain floats robot by robot (for a handful of robots numpy's per-call overhead
-    would cost more than the arithmetic)."""
+    (N rows of x, y, theta): the pose controller, the tracking controller, the traction shaping
+    and the wheel limit, in plain floats robot by robot (for a handful of robots numpy's
+    per-call overhead would cost more than the arithmetic)."""
     out = np.empty((len(pilots), 2))
-    for k, (pilot, drive, pose) in enumerate(zip(pilots, drives, poses.tolist(), strict=True)):
+    for k, (pilot, drive, pose) in enumerate(zip(pilots, drives, poses, strict=True)):
         if isinstance(drive, Wheels):
             left, right = drive
             v = 0.5 * (left + right)

@@ -11,8 +11,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numpy as np
-
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
 from mirosot_sim.strategy.base import RobotView, TeamView
@@ -171,18 +169,18 @@ def reachable_direction(
 def predict_ball(view: TeamView, tau: float) -> tuple[float, float]:
     """Where the ball will be after ``tau`` seconds, rolling with its estimated velocity,
     slowed by rolling resistance and kept inside the field."""
-    p, v = view.ball_position, view.ball_velocity
-    speed = float(np.hypot(v[0], v[1]))
-    decel = view.config.ball.rolling_friction * view.config.physics.gravity_mps2
+    x, y, vx, vy = view.ball
+    speed = math.hypot(vx, vy)
     if speed < BALL_AT_REST_MPS:  # estimation noise on a resting ball is no motion
-        return float(p[0]), float(p[1])
-    t_stop = speed / decel if decel > 0 else math.inf
-    t = min(tau, t_stop)
-    travel = speed * t - 0.5 * decel * t * t
-    x = float(p[0] + v[0] / speed * travel)
-    y = float(p[1] + v[1] / speed * travel)
+        return x, y
+    cfg = view.config
+    decel = cfg.ball.rolling_friction * cfg.physics.gravity_mps2
+    t = min(tau, speed / decel) if decel > 0 else tau
+    travel = (speed * t - 0.5 * decel * t * t) / speed
+    x += vx * travel
+    y += vy * travel
     hl, hw = view.field.half_length, view.field.half_width
-    margin = view.config.ball.diameter_m / 2.0
+    margin = cfg.ball.diameter_m / 2.0
     return (min(max(x, -hl + margin), hl - margin), min(max(y, -hw + margin), hw - margin))
 
 
@@ -193,10 +191,13 @@ def line_is_clear(
     ax, ay = a
     dx, dy = b[0] - ax, b[1] - ay
     length2 = dx * dx + dy * dy
+    width2 = width * width
     for r in others:
-        t = 0.0 if length2 == 0 else ((r.x - ax) * dx + (r.y - ay) * dy) / length2
-        t = min(max(t, 0.0), 1.0)
-        if math.hypot(ax + t * dx - r.x, ay + t * dy - r.y) < width:
+        rx, ry = r.x - ax, r.y - ay
+        t = 0.0 if length2 == 0 else (rx * dx + ry * dy) / length2
+        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+        ex, ey = t * dx - rx, t * dy - ry
+        if ex * ex + ey * ey < width2:
             return False
     return True
 
@@ -208,7 +209,11 @@ def shot_aim(
     is clear of every robot but the shooter."""
     hl = view.field.half_length
     gw = view.field.goal_half_width - view.config.ball.diameter_m
-    keeper = min(view.opponents, key=lambda r: math.hypot(hl - r.x, r.y), default=None)
+    keeper_y, nearest = None, math.inf  # their robot nearest the goal's centre
+    for r in view.opponents:
+        d = (hl - r.x) ** 2 + r.y * r.y
+        if d < nearest:
+            keeper_y, nearest = r.y, d
     candidates = [(hl + 0.02, y) for y in (-0.6 * gw, 0.0, 0.6 * gw)]
     blockers = tuple(r for r in view.opponents + view.own if r.id != shooter)
     width = view.config.robot.size_m / 2.0 + view.config.ball.diameter_m / 2.0
@@ -216,7 +221,7 @@ def shot_aim(
     best, best_score, best_clear = candidates[0], -math.inf, False
     for aim in candidates:  # a clear line first, then the widest gap to their keeper
         clear = line_is_clear(ball, aim, blockers, width)
-        score = (1.0 if clear else 0.0) + (abs(aim[1] - keeper.y) if keeper is not None else 1.0)
+        score = (1.0 if clear else 0.0) + (abs(aim[1] - keeper_y) if keeper_y is not None else 1.0)
         if score > best_score:
             best, best_score, best_clear = aim, score, clear
     return best, best_clear

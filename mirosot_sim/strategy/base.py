@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
@@ -40,6 +41,19 @@ class RobotView(NamedTuple):
         return math.cos(self.theta) * self.vx + math.sin(self.theta) * self.vy
 
 
+class BallView(NamedTuple):
+    """The ball as plain floats: position (m) and velocity (m/s)."""
+
+    x: float
+    y: float
+    vx: float
+    vy: float
+
+    @property
+    def speed(self) -> float:
+        return math.hypot(self.vx, self.vy)
+
+
 @dataclass(frozen=True)
 class TeamView:
     """What one team knows at time ``t_s``, in its own frame (own goal at -x)."""
@@ -55,6 +69,12 @@ class TeamView:
     score_own: int = 0
     score_opponent: int = 0
     restart: str | None = None  # the referee's last restart this tick: kickoff, free_ball, ...
+
+    @cached_property
+    def ball(self) -> BallView:
+        """``ball_position`` and ``ball_velocity`` as plain floats (cheaper arithmetic)."""
+        (x, y), (vx, vy) = self.ball_position.tolist(), self.ball_velocity.tolist()
+        return BallView(x, y, vx, vy)
 
     def robot(self, robot_id: str) -> RobotView:
         for r in self.own + self.opponents:

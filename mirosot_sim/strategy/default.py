@@ -122,8 +122,7 @@ class DefaultStrategy:
 
     def _keeper(self, view: TeamView, keeper: RobotView) -> Command:
         f, cfg = view.field, view.config
-        bx, by = float(view.ball_position[0]), float(view.ball_position[1])
-        vx, vy = float(view.ball_velocity[0]), float(view.ball_velocity[1])
+        bx, by, vx, vy = view.ball
         x_line = -f.half_length + KEEPER_LINE_OFFSET_M
         speed = math.hypot(vx, vy)
         if f.in_goal_area(bx, by) == -1 and speed < KEEPER_CLEAR_SPEED_MPS:
@@ -154,15 +153,13 @@ class DefaultStrategy:
             # the edge of the area, facing out
             y = min(max(ball[1], -area[3]), area[3])
             return GoToPose(area[2] + cfg.robot.size_m, y, None)
-        aim, clear = actions.shot_aim(view, ball, robot.id)
-        distance_to_goal = math.hypot(goal[0] - ball[0], goal[1] - ball[1])
         if ball[0] < -0.25:  # clear
             aim, speed = actions.clear_aim(view, ball), actions.CLEAR_SPEED_MPS
-        elif clear and distance_to_goal < SHOOT_RANGE_M:  # shoot at the open part of the goal
-            speed = self.shot_speed
         else:
-            mate = self._pass_target(view, robot, ball)
-            if mate is not None:  # pass
+            aim, clear = actions.shot_aim(view, ball, robot.id)
+            if clear and math.hypot(goal[0] - ball[0], goal[1] - ball[1]) < SHOOT_RANGE_M:
+                speed = self.shot_speed  # shoot at the open part of the goal
+            elif (mate := self._pass_target(view, robot, ball)) is not None:  # pass
                 aim, speed = mate, actions.PASS_SPEED_MPS
             else:  # dribble towards the goal
                 speed = actions.DRIBBLE_SPEED_MPS
@@ -185,7 +182,7 @@ class DefaultStrategy:
 
     def _support(self, view: TeamView, robot: RobotView, attacker: RobotView) -> Command:
         f = view.field
-        bx, by = float(view.ball_position[0]), float(view.ball_position[1])
+        bx, by = view.ball.x, view.ball.y
         if bx < 0.0:
             gx = -f.half_length
             dx, dy = bx - gx, by
