@@ -12,7 +12,7 @@ from mirosot_sim.field import Field
 from mirosot_sim.planning import Limits, plan_path
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
-from mirosot_sim.strategy.selection import ArrivalSelector
+from mirosot_sim.strategy.selection import ArrivalSelector, earliest_arrival, intercept
 from mirosot_sim.strategy.travel import travel_time
 
 CONFIG = default_config()
@@ -63,6 +63,27 @@ def test_selection_holds_its_choice_within_the_hysteresis() -> None:
     b2 = robot(b.id, -0.12, 0.02, 0.0) if first == b.id else b
     again, _ = selector.select(view((robot("home1", -0.7, 0, 0), a2, b2), ball), (a2, b2))
     assert again == first
+
+
+def test_earliest_arrival_bounds_the_intercept_time_from_below() -> None:
+    """The selector skips timing a robot whose bound already loses by the hysteresis: that is
+    only the same choice if the bound never exceeds the intercept time (500 situations, half
+    of them with the ball rolling, some beyond the goal line)."""
+    rng = np.random.default_rng(11)
+    slack: dict[bool, list[float]] = {True: [], False: []}
+    for k in range(500):
+        r = robot("home2", *rng.uniform(-0.7, 0.7, 2), rng.uniform(-3, 3), rng.uniform(0, 1.4))
+        ball = (float(rng.uniform(-0.8, 0.8)), float(rng.uniform(-0.6, 0.6)))
+        rolling = k % 2 == 1
+        ball_velocity = rng.uniform(-2, 2, 2) if rolling else np.zeros(2)
+        v = TeamView(0.0, "home", (r,), (), np.array(ball), ball_velocity, FIELD, CONFIG)
+        for guess in (0.0, float(rng.uniform(0.1, 3.0))):
+            tau, _ = intercept(v, r, guess)
+            slack[rolling].append(tau - earliest_arrival(v, r))
+    assert min(slack[True]) >= 0.0 and min(slack[False]) >= 0.0
+    # and it is not vacuous: for a resting ball it is 0.74 s short in the median (random
+    # headings: most of these robots must turn round first)
+    assert np.median(slack[False]) < 1.0
 
 
 def test_hit_speed_inverts_the_body_collision() -> None:

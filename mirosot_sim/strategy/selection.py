@@ -11,6 +11,10 @@ from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.travel import travel_time
 
+#: Share of a straight distance that a sampled path's arc length may fall short by (Simpson's
+#: rule on a coarse grid), for the lower bound of :func:`earliest_arrival`.
+ARC_SLACK = 1e-3
+
 
 class ArrivalSelector:
     """Picks the attacker every ``period_ticks`` ticks; keeps it unless another robot would
@@ -32,20 +36,54 @@ class ArrivalSelector:
         due = self._ticks % self.period_ticks == 0 or self.current not in ids
         self._ticks += 1
         if due or view.restart is not None:
-            times = {r.id: intercept(view, r, self._tau.get(r.id, 0.0)) for r in candidates}
-            self._tau = {k: v[0] for k, v in times.items()}
+            times: dict[str, tuple[float, tuple[float, float]]] = {}
+            current = self.current if self.current in ids else None
+            for r in sorted(candidates, key=lambda r: r.id != current):  # the current first
+                if current is not None and r.id != current:
+                    bar = times[current][0] - self.hysteresis_s
+                    if earliest_arrival(view, r) >= bar:  # it cannot take over: no need
+                        self._tau.pop(r.id, None)  # to time its plan (nor a stale guess)
+                        continue
+                times[r.id] = intercept(view, r, self._tau.get(r.id, 0.0))
+            self._tau.update((k, v[0]) for k, v in times.items())
             best = min(times, key=lambda k: times[k][0])
-            if (
-                self.current not in times
-                or times[best][0] < times[self.current][0] - self.hysteresis_s
-            ):
+            if current is None or times[best][0] < times[current][0] - self.hysteresis_s:
                 self.current = best
+            assert self.current is not None
             self.tau_s = times[self.current][0]
             return self.current, times[self.current][1]
         assert self.current is not None
         # between evaluations the intercept moves with the ball, at the last time estimate
         self.tau_s = max(0.0, self.tau_s - 1.0 / view.config.physics.camera_rate_hz)
         return self.current, actions.predict_ball(view, self.tau_s)
+
+
+def earliest_arrival(view: TeamView, robot: RobotView) -> float:
+    """A lower bound (s) of what :func:`intercept` can give ``robot``: the straight-line
+    distance to the nearest contact point the ball can reach within the intercept horizon,
+    run from the robot's speed at a_tMax up to vmax (no plan is shorter, no profile faster:
+    Eqs. 13, 14, 19 only take speed away)."""
+    ball, cfg, f = view.ball, view.config, view.field
+    speed = ball.speed
+    decel = cfg.ball.rolling_friction * cfg.physics.gravity_mps2
+    reach = speed * actions.INTERCEPT_HORIZON_S
+    if decel > 0.0:
+        reach = min(reach, speed * speed / (2.0 * decel))
+    # predict_ball keeps its points a ball radius inside the walls: one estimated beyond that
+    # (in a goal) may be brought nearer by as much as it is outside
+    margin = cfg.ball.diameter_m / 2.0
+    outside = math.hypot(
+        max(abs(ball.x) - f.half_length + margin, 0.0),
+        max(abs(ball.y) - f.half_width + margin, 0.0),
+    )
+    gap = math.hypot(ball.x - robot.x, ball.y - robot.y) - reach - outside
+    distance = max(gap - actions.contact_offset(cfg), 0.0) * (1.0 - ARC_SLACK)
+    vmax, a = cfg.planner.vmax_mps, cfg.planner.at_max_mps2
+    v0 = min(max(robot.speed, 0.0), vmax)
+    run_up = (vmax * vmax - v0 * v0) / (2.0 * a)  # distance to reach vmax
+    if distance <= run_up:
+        return (math.sqrt(v0 * v0 + 2.0 * a * distance) - v0) / a
+    return (vmax - v0) / a + (distance - run_up) / vmax
 
 
 def intercept(
