@@ -46,6 +46,7 @@ from mirosot_sim.planning import (
     plan_avoiding,
     plan_path,
 )
+from mirosot_sim.planning.trajectory import ReferencePoint
 from mirosot_sim.strategy.commands import (
     Command,
     FollowWaypoints,
@@ -201,6 +202,7 @@ class Pilot:
         self.last_v = 0.0
         self.last_omega = 0.0
         self._fresh = True
+        self._ref: ReferencePoint | None = None  # the reference now, when already sampled
 
     def overlay(self) -> PathOverlay | None:
         """The plan being followed, for observers to draw (None when not following one)."""
@@ -281,8 +283,10 @@ class Pilot:
     def _follow(
         self, t_s: float, pose: Sequence[float], velocity: Sequence[float], cmd: PlanTo
     ) -> Drive:
+        self._ref = None
         if self._needs_plan(t_s, pose, cmd):
             self._replan(t_s, pose, velocity, cmd)
+            self._ref = None
         assert self.plan is not None
         tau = t_s - self.plan_t0
         duration = self.plan.duration
@@ -296,7 +300,7 @@ class Pilot:
             rx = ref.x + ref.v * dt * math.cos(ref.theta)
             ry = ref.y + ref.v * dt * math.sin(ref.theta)
             return Track(rx, ry, ref.theta, ref.v, 0.0, shaped=True)
-        ref = self.plan.sample(tau)
+        ref = self._ref or self.plan.sample(tau)  # sampled by _needs_plan when it kept the plan
         # feed-forward a tick ahead: the set-point holds for a whole tick and the wheels take a
         # moment to get there
         ff = self.plan.sample(min(tau + self.lookahead_s, duration))
@@ -340,7 +344,7 @@ class Pilot:
             # following through; once that is over the same command means the hit did not
             # happen (the ball is still there): try again from where the robot is
             return tau > self.plan.duration + FOLLOW_THROUGH_S
-        ref = self.plan.sample(tau)
+        ref = self._ref = self.plan.sample(tau)
         if math.hypot(ref.x - pose[0], ref.y - pose[1]) > REPLAN_DEVIATION_M:
             return True
         if self.avoided is not None and (self.tick - self.last_plan_tick) % RECHECK_TICKS == 0:

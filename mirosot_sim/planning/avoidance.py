@@ -813,6 +813,11 @@ class AvoidedPlan:
     def sample_array(self, t: FloatArray) -> Reference:
         return self.segment.sample_array(t)
 
+    def sample_point(self, t: float) -> ReferencePoint:
+        point = sample_any(self.segment, t)
+        assert isinstance(point, ReferencePoint)
+        return point
+
     @overload
     def sample(self, t: float) -> ReferencePoint: ...
 

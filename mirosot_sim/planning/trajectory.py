@@ -56,8 +56,10 @@ class Segment(Protocol):
 
 def sample_any(segment: Segment, t: float | npt.ArrayLike) -> Reference | ReferencePoint:
     """``segment.sample_array`` at t; a ReferencePoint of floats when t is one number."""
-    if isinstance(t, float | int) and isinstance(segment, PathProfile):
-        return segment.sample_point(float(t))  # the per-tick case: no array round trip
+    if isinstance(t, float | int):
+        point = getattr(segment, "sample_point", None)  # the per-tick case: floats throughout
+        if point is not None:
+            return point(float(t))
     ref = segment.sample_array(np.asarray(t, dtype=float))
     if np.ndim(t) != 0:
         return ref
@@ -293,6 +295,20 @@ class Trajectory:
         """Start time (s) of each segment."""
         d = [seg.duration for seg in self.segments]
         return np.concatenate([[0.0], np.cumsum(d[:-1])]) if d else np.zeros(0)
+
+    @cached_property
+    def _starts(self) -> list[float]:
+        return self.starts.tolist()
+
+    def sample_point(self, t: float) -> ReferencePoint:
+        """``sample`` for one time, through the segment's own float path where it has one."""
+        if not self.segments:
+            raise ValueError("an empty trajectory has no reference")
+        starts = self._starts
+        k = min(max(bisect_right(starts, t) - 1, 0), len(self.segments) - 1)
+        point = sample_any(self.segments[k], t - starts[k])
+        assert isinstance(point, ReferencePoint)
+        return point
 
     def sample_array(self, t: FloatArray) -> Reference:
         if not self.segments:

@@ -227,6 +227,14 @@ def test_fig_8b_facing_a_wall_stop_turn_and_leave(
     assert ap.wall_distance >= settings.r_m + CLEARANCE_SLACK_M
     assert ap.v[-1] == pytest.approx(0.5)
     assert ap.ellipse_usage().max() <= 1.0 + 1e-9
+    # one time at a time (the tracking controller's floats) is the array path's answer
+    times = np.linspace(-0.1, ap.duration + 0.1, 97)
+    array = ap.sample(times)
+    points = [ap.sample(float(t)) for t in times]
+    for name in ("x", "y", "theta", "v", "omega"):
+        np.testing.assert_allclose(
+            [getattr(p, name) for p in points], getattr(array, name), atol=1e-9
+        )
 
 
 def chain_duration_after(ap: AvoidedPlan, turn: Rotation) -> float:
