@@ -30,15 +30,15 @@ class Field:
     config: FieldConfig
 
     # --- dimensions -------------------------------------------------------------------------
-    @property
+    @cached_property
     def half_length(self) -> float:
         return self.config.length_m / 2.0
 
-    @property
+    @cached_property
     def half_width(self) -> float:
         return self.config.width_m / 2.0
 
-    @property
+    @cached_property
     def goal_half_width(self) -> float:
         return self.config.goal_width_m / 2.0
 
