@@ -305,3 +305,74 @@ def test_estimate_rejects_unknown_frames() -> None:
     _, _, est = run(vision(), 2)[-1]
     with pytest.raises(ValueError, match="team"):
         est.for_team("visitors")
+
+
+# --- cost-driven structure: fast path, draw order, read-only frames ---------------------------
+
+
+def test_fast_path_equals_general_path() -> None:
+    """Dropouts, a kick, teleports and resets: bit-identical estimates with the fast path off."""
+    config = vision(latency_frames=2, dropout_probability=0.2)
+    camera = Camera(config, np.random.default_rng(4))
+    fast, general = Estimator(config, DT), Estimator(config, DT)
+    general._correct_tracked = lambda *_: False  # type: ignore[method-assign]
+    taken = 0
+    original = fast._correct_tracked
+
+    def counting(*args: object) -> bool:
+        nonlocal taken
+        done = original(*args)  # type: ignore[arg-type]
+        taken += done
+        return done
+
+    fast._correct_tracked = counting  # type: ignore[method-assign]
+    for k in range(400):
+        truth = snapshot(k * DT)
+        if k >= 200:  # the ball kicked to 3 m/s, home2 placed 20 cm away at k = 300
+            truth = dataclasses.replace(
+                truth, ball_position=truth.ball_position + 3.0 * (k - 200) * DT
+            )
+        if k >= 300:
+            truth.robot_pose[1, :2] += (0.2, 0.0)
+        detections = camera.observe(truth)
+        if k == 350:
+            fast.reset(["home3", "ball"])
+            general.reset(["home3", "ball"])
+        a, b = fast.update(detections), general.update(detections)
+        for name in ("robot_pose", "robot_velocity", "ball_position", "ball_velocity"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+        np.testing.assert_array_equal(a.robot_tracked, b.robot_tracked)
+        assert a.ball_tracked == b.ball_tracked and a.t_s == b.t_s
+        assert not a.robot_pose.flags.writeable and not a.ball_velocity.flags.writeable
+    assert 300 < taken < 400  # the fast path took most frames, the general one the rest
+
+
+def test_camera_draw_order_and_read_only_frames() -> None:
+    """Per call: 3 N + 2 normals, then N + 1 uniforms; the delivered arrays are read-only."""
+    config = vision(latency_frames=0, dropout_probability=0.3)
+    camera = Camera(config, np.random.default_rng(8))
+    reference = np.random.default_rng(8)
+    truth = snapshot(0.5)
+    for _ in range(20):
+        frame = camera.observe(truth)
+        normal = reference.standard_normal(3 * N + 2)
+        seen = reference.random(N + 1) >= config.dropout_probability
+        pose = truth.robot_pose + normal[: 3 * N].reshape(N, 3) * [SIGMA_P, SIGMA_P, SIGMA_H]
+        pose[:, 2] = wrap_angles(pose[:, 2])
+        pose[~seen[:N]] = np.nan
+        np.testing.assert_array_equal(frame.robot_pose, pose)
+        np.testing.assert_array_equal(frame.robot_seen, seen[:N])
+        assert frame.ball_seen == seen[N]
+        ball = truth.ball_position + normal[3 * N :] * SIGMA_P if seen[N] else np.full(2, np.nan)
+        np.testing.assert_array_equal(frame.ball_position, ball)
+        for array in (frame.robot_pose, frame.robot_seen, frame.ball_position):
+            assert not array.flags.writeable
+
+
+def test_wrap_angles_in_place_is_identical() -> None:
+    angles = np.linspace(-20.0, 20.0, 1001)
+    expected = wrap_angles(angles)
+    out = angles.copy()
+    assert wrap_angles(out, out=out) is out
+    np.testing.assert_array_equal(out, expected)
+    assert ((-math.pi <= out) & (out < math.pi)).all()

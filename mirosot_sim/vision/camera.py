@@ -21,6 +21,10 @@ whatever is dropped, so a run is a pure function of the seed. ``enabled=False`` 
 gives a perfect, immediate measurement that also carries the true velocities (a real camera cannot
 measure those; it is what makes a disabled vision equal to the truth).
 
+Cost: ``observe`` runs at every tick on a handful of objects, so it is written for few numpy calls:
+the normals are scaled in place into the frame's one buffer (the robot poses and the ball position
+are read-only views of it), and the NaN masking only runs when something was dropped.
+
 Call :meth:`Camera.observe` exactly once per camera tick, after the physics substeps.
 """
 
@@ -29,7 +33,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import NamedTuple, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -40,11 +44,23 @@ from mirosot_sim.physics.snapshot import FloatArray, Snapshot
 BoolArray = npt.NDArray[np.bool_]
 
 TAU = 2.0 * math.pi
+# The same constants as 0-d arrays: a ufunc takes them faster than Python floats, same results.
+_PI_ARRAY = np.array(math.pi)
+_TAU_ARRAY = np.array(TAU)
 
 
-def wrap_angles(angle: FloatArray) -> FloatArray:
-    """Angles (rad) wrapped to [-pi, pi), element-wise (numpy twin of ``geometry.wrap_angle``)."""
-    return np.asarray((angle + math.pi) % TAU - math.pi, dtype=np.float64)
+def wrap_angles(angle: FloatArray, out: FloatArray | None = None) -> FloatArray:
+    """Angles (rad) wrapped to [-pi, pi), element-wise (numpy twin of ``geometry.wrap_angle``).
+
+    ``out``: a float64 array to write the result to (``angle`` itself wraps in place); the same
+    operations either way, so the results are identical.
+    """
+    if out is None:
+        return np.asarray((angle + math.pi) % TAU - math.pi, dtype=np.float64)
+    np.add(angle, _PI_ARRAY, out=out)
+    np.remainder(out, _TAU_ARRAY, out=out)
+    np.subtract(out, _PI_ARRAY, out=out)
+    return out
 
 
 ArrayT = TypeVar("ArrayT", bound=np.ndarray)
@@ -88,9 +104,8 @@ class Detections:
         return self.t_s - self.exposure_t_s
 
 
-@dataclass(frozen=True, slots=True)
-class _Frame:
-    """An exposed frame waiting in the latency buffer."""
+class _Frame(NamedTuple):
+    """An exposed frame waiting in the latency buffer (read-only arrays)."""
 
     exposure_t_s: float
     robot_pose: FloatArray
@@ -106,9 +121,8 @@ class Camera:
         self._config = config
         self._rng = rng
         self._buffer: deque[_Frame] = deque(maxlen=config.latency_frames + 1)
-        self._noise_scale = np.array(
-            [config.position_noise_m, config.position_noise_m, config.heading_noise_rad]
-        )
+        self._noise_scale = np.empty(0)  # per draw: x, y, heading of each robot, then ball x, y
+        self._dropout_probability = np.array(config.dropout_probability)  # 0-d: a faster ufunc
 
     @property
     def config(self) -> VisionConfig:
@@ -119,25 +133,31 @@ class Camera:
         if not self._config.enabled:
             return self._perfect(snapshot)
         n = len(snapshot.robot_ids)
-        normal = self._rng.standard_normal(3 * n + 2)
+        measured = self._rng.standard_normal(3 * n + 2)  # becomes the frame: poses row by row, ball
         uniform = self._rng.random(n + 1)
-        seen = uniform >= self._config.dropout_probability
-
-        pose = snapshot.robot_pose + normal[: 3 * n].reshape(n, 3) * self._noise_scale
-        pose[:, 2] = wrap_angles(pose[:, 2])
-        pose[~seen[:n]] = np.nan
-        ball_seen = bool(seen[n])
-        if ball_seen:
-            ball = snapshot.ball_position + normal[3 * n :] * self._config.position_noise_m
-        else:
-            ball = np.full(2, np.nan)
+        if self._noise_scale.shape != measured.shape:
+            self._noise_scale = self._noise_scale_for(n)
+        measured *= self._noise_scale
+        pose = measured[: 3 * n].reshape(n, 3)
+        ball = measured[3 * n :]
+        pose += snapshot.robot_pose
+        ball += snapshot.ball_position
+        heading = pose[:, 2]
+        wrap_angles(heading, out=heading)
+        seen = uniform >= self._dropout_probability
+        if np.count_nonzero(seen) <= n:  # something was dropped
+            pose[~seen[:n]] = np.nan
+            if not seen[n]:
+                ball[:] = np.nan
+        frozen(measured)
+        frozen(seen)
         self._buffer.append(
             _Frame(
                 exposure_t_s=snapshot.t_s,
-                robot_pose=frozen(pose),
-                robot_seen=frozen(seen[:n].copy()),
-                ball_position=frozen(ball),
-                ball_seen=ball_seen,
+                robot_pose=measured[: 3 * n].reshape(n, 3),  # read-only views of the frame
+                robot_seen=seen[:n],
+                ball_position=measured[3 * n :],
+                ball_seen=bool(seen[n]),
             )
         )
         due = self._buffer[0]  # latency_frames ticks old once the buffer is full, else the first
@@ -150,6 +170,11 @@ class Camera:
             ball_position=due.ball_position,
             ball_seen=due.ball_seen,
         )
+
+    def _noise_scale_for(self, n: int) -> FloatArray:
+        """Standard deviations of the ``3 n + 2`` normal draws (m, m, rad per robot; m, m)."""
+        position, heading = self._config.position_noise_m, self._config.heading_noise_rad
+        return np.append(np.tile([position, position, heading], n), [position, position])
 
     @staticmethod
     def _perfect(snapshot: Snapshot) -> Detections:

@@ -27,6 +27,16 @@ A frame whose exposure stamp is not newer than the last one (the camera repeats 
 until the latency buffer fills) only re-runs step 3. With ``VisionConfig.enabled`` False the
 camera's perfect detections pass through and the estimate is the truth exactly.
 
+Cost: ``update`` runs at every tick on about 20 channels, where the price is the number of numpy
+calls, not the arithmetic (and a 2-D or broadcast ufunc costs more than two 1-D ones). So the
+filter is one flat buffer of 1-D segments (value, p01, rate, p11, p00, lagged value) updated in
+place, the process noise terms are cached per dt (the camera period, give or take the last bits
+of the clock), and a *fast path* takes the usual frame: every object tracked (the unseen ones
+coasting within the limit) and no innovation near a manoeuvre, teleport or heading-reset
+threshold. Its screen is conservative (a quarter of each squared threshold), so where it passes
+the general path would also make a plain correction; both do the same operations on the same
+numbers and give bit-identical estimates. Any other frame takes the general path.
+
 Units: process noise spectral densities in m^2/s^3 (positions) and rad^2/s^3 (headings); priors in
 m/s and rad/s; thresholds in m, rad, s.
 """
@@ -113,16 +123,46 @@ class Estimator:
         self._teleport_sq = teleport**2
         self._gate_sq = tuning.maneuver_gate_sigmas**2
         self._max_coast_frames = round(tuning.max_coast_s / dt_s)
+        # Per dt: dt as a 0-d array (a faster ufunc operand than a float), q dt^3/3, q dt^2/2, q dt.
+        self._process_noise: dict[float, tuple[FloatArray, ...]] = {}
 
-        # Filter state at the exposure time self._t_s (None before the first frame).
+        # Fast-path screen: squared innovations at most gate^2 (p00 + r) and a quarter of the
+        # squared teleport (x and y each within half of it) or heading-reset threshold.
+        self._gate_sq_per_channel = np.full(c, self._gate_sq)
+        self._screen_sq = 0.25 * np.concatenate(
+            [self._teleport_sq, self._teleport_sq, np.full(n, tuning.heading_reset_rad**2)]
+        )
+
+        # Filter state at the exposure time self._t_s (None before the first frame), in one flat
+        # buffer of segments of c channels: value, p01, rate, p11, p00 (the covariance [[p00, p01],
+        # [p01, p11]]), and the value predicted to the delivery time. Value and p01, rate and p11
+        # are neighbours so that the prediction moves both pairs in one operation.
         self._t_s: float | None = None
-        self._value = np.zeros(c)
-        self._rate = np.zeros(c)
-        self._p00 = self._r.copy()  # covariance [[p00, p01], [p01, p11]] per channel
-        self._p01 = np.zeros(c)
-        self._p11 = self._rate_prior_var.copy()
+        self._filter = np.zeros(6 * c)
+        segments = [self._filter[k * c : (k + 1) * c] for k in range(6)]
+        self._value, self._p01, self._rate, self._p11, self._p00, self._lagged = segments
+        self._value_p01 = self._filter[: 2 * c]
+        self._rate_p11 = self._filter[2 * c : 4 * c]
+        self._p00[:] = self._r
+        self._p11[:] = self._rate_prior_var
+        self._value_heading = self._value[2 * m :]
+        self._lagged_heading = self._lagged[2 * m :]
         self._tracked: BoolArray = np.zeros(m, dtype=bool)
+        self._all_tracked = False
+        self._robot_tracked = frozen(self._tracked[:n].copy())  # the estimate's, shared
+        self._ball_tracked = False
         self._unseen_frames = np.zeros(m, dtype=np.int64)
+        # The estimate's arrays, gathered from the filter in one call: robot poses (lagged value),
+        # robot velocities (rate), ball position (lagged value), ball velocity (rate).
+        lagged, rate = 5 * c, 2 * c
+        self._output_index = np.concatenate(
+            [
+                lagged + self._pose_index.ravel(),
+                rate + self._pose_index.ravel(),
+                lagged + self._ball_index,
+                rate + self._ball_index,
+            ]
+        )
 
     @property
     def robot_ids(self) -> tuple[str, ...]:
@@ -134,10 +174,17 @@ class Estimator:
         so that a small placement is not mistaken for motion."""
         if object_ids is None:
             self._tracked[:] = False
-            return
-        for object_id in object_ids:
-            index = self._n if object_id == BALL_ID else self._robot_ids.index(object_id)
-            self._tracked[index] = False
+        else:
+            for object_id in object_ids:
+                index = self._n if object_id == BALL_ID else self._robot_ids.index(object_id)
+                self._tracked[index] = False
+        self._note_tracked()
+
+    def _note_tracked(self) -> None:
+        """After a change of ``_tracked``: the flags the fast path and the estimates read."""
+        self._all_tracked = np.count_nonzero(self._tracked) == self._m
+        self._robot_tracked = frozen(self._tracked[: self._n].copy())
+        self._ball_tracked = bool(self._tracked[self._n])
 
     def update(self, detections: Detections) -> Estimate:
         """Fold in a delivered frame and return the estimate at ``detections.t_s``."""
@@ -153,25 +200,93 @@ class Estimator:
         return self._estimate_at(detections.t_s)
 
     def _correct(self, det: Detections) -> None:
-        n, m = self._n, self._m
         dt = 0.0 if self._t_s is None else det.exposure_t_s - self._t_s
         self._t_s = det.exposure_t_s
-        value, rate = self._value, self._rate
-        p00, p01, p11, q, r = self._p00, self._p01, self._p11, self._q, self._r
-
-        # 1. Predict to the exposure time.
         if dt > 0.0:
-            value += rate * dt
-            p00 += dt * (2.0 * p01 + dt * p11) + q * (dt**3 / 3.0)
-            p01 += dt * p11 + q * (dt**2 / 2.0)
-            p11 += q * dt
-
-        # 2. Innovations of the seen channels (unseen: NaN measurement, zero innovation).
-        seen_object = np.append(det.robot_seen, det.ball_seen)
-        seen = seen_object[self._object_of_channel]
+            self._predict(dt)
         z = np.empty(self._channels)
         z[self._pose_index] = det.robot_pose
         z[self._ball_index] = det.ball_position
+        if not (self._all_tracked and self._correct_tracked(det, z)):
+            self._correct_general(det, z, dt)
+
+    def _predict(self, dt_s: float) -> None:
+        """Step 1, in place: the state and covariance from the last exposure time to dt later."""
+        terms = self._process_noise.get(dt_s)
+        dt, q3, q2, q1 = terms if terms is not None else self._process_noise_terms(dt_s)
+        step = self._rate_p11 * dt  # rate dt, p11 dt
+        dt_p11 = step[self._channels :]
+        p00_step = self._p01 + self._p01  # 2 p01, exactly
+        p00_step += dt_p11
+        p00_step *= dt
+        p00_step += q3
+        self._p00 += p00_step  # p00 += dt (2 p01 + dt p11) + q dt^3/3
+        dt_p11 += q2
+        self._value_p01 += step  # value += rate dt; p01 += dt p11 + q dt^2/2
+        self._p11 += q1  # p11 += q dt
+
+    def _process_noise_terms(self, dt: float) -> tuple[FloatArray, ...]:
+        """dt (0-d), then q dt^3/3, q dt^2/2 and q dt per channel, into the cache by dt (the camera
+        period give or take the last bits of the clock: a handful of values)."""
+        if len(self._process_noise) >= 64:  # a jittery clock: do not grow without bound
+            self._process_noise.clear()
+        q = self._q
+        terms = (np.array(dt), q * (dt**3 / 3.0), q * (dt**2 / 2.0), q * dt)
+        self._process_noise[dt] = terms
+        return terms
+
+    def _correct_tracked(self, det: Detections, z: FloatArray) -> bool:
+        """Step 2 when every object is tracked (the fast path): the plain Kalman correction of the
+        seen objects and coasting of the others, if no innovation comes near a manoeuvre,
+        teleport or heading-reset threshold and no unseen object reaches the coasting limit
+        (True). Otherwise nothing is changed (False) and the general path takes the frame."""
+        value, p00, p01 = self._value, self._p00, self._p01
+        innovation = z - value
+        seen: BoolArray | None = None  # per channel; None: all (the usual frame, no masking)
+        if not (det.ball_seen and np.count_nonzero(det.robot_seen) == self._n):
+            seen_object = np.empty(self._m, dtype=bool)
+            seen_object[: self._n] = det.robot_seen
+            seen_object[self._n] = det.ball_seen
+            unseen_frames = np.where(seen_object, 0, self._unseen_frames + 1)
+            if np.count_nonzero(unseen_frames > self._max_coast_frames):
+                return False  # lost: the general path lets go of it
+            seen = seen_object[self._object_of_channel]
+            innovation = np.where(seen, innovation, 0.0)
+        heading = innovation[2 * self._m :]
+        wrap_angles(heading, out=heading)
+        sq = innovation * innovation
+        s = p00 + self._r
+        limit = np.minimum(s * self._gate_sq_per_channel, self._screen_sq)
+        if np.count_nonzero(np.less_equal(sq, limit)) != self._channels:  # NaN fails too
+            return False
+        k0 = p00 / s
+        k1 = p01 / s
+        if seen is not None:
+            k0 = np.where(seen, k0, 0.0)
+            k1 = np.where(seen, k1, 0.0)
+        value += k0 * innovation
+        self._rate += k1 * innovation
+        self._p11 -= k1 * p01
+        p01 -= k0 * p01
+        p00 -= k0 * p00
+        wrap_angles(self._value_heading, out=self._value_heading)
+        if seen is None:
+            self._unseen_frames.fill(0)
+        else:
+            self._unseen_frames = unseen_frames
+        return True
+
+    def _correct_general(self, det: Detections, z: FloatArray, dt: float) -> None:
+        """Step 2 in every case: initialisation, manoeuvres, dropouts, coasting and loss."""
+        n, m = self._n, self._m
+        value, rate = self._value, self._rate
+        p00, p01, p11, r = self._p00, self._p01, self._p11, self._r
+
+        # Innovations of the seen channels (unseen: NaN measurement, zero innovation).
+        seen_object = np.empty(m, dtype=bool)
+        seen_object[:n] = det.robot_seen
+        seen_object[n] = det.ball_seen
+        seen = seen_object[self._object_of_channel]
         innovation = np.where(seen, z - value, 0.0)
         innovation[2 * m :] = wrap_angles(innovation[2 * m :])
         sq = innovation * innovation
@@ -182,11 +297,12 @@ class Estimator:
         init_heading = init_object[:n] | (
             seen_object[:n] & (np.abs(innovation[2 * m :]) > self._tuning.heading_reset_rad)
         )
-        init = np.concatenate([init_object, init_object, init_heading])
+        init = init_object[self._object_of_channel]
+        init[2 * m :] = init_heading
         maneuver_object = beyond_gate[:m] | beyond_gate[m : 2 * m]
-        maneuver = (
-            seen & ~init & np.concatenate([maneuver_object, maneuver_object, beyond_gate[2 * m :]])
-        )
+        gated = maneuver_object[self._object_of_channel]
+        gated[2 * m :] = beyond_gate[2 * m :]
+        maneuver = seen & ~init & gated
 
         # Manoeuvre: reopen the rate variance by the rate change that explains the innovation,
         # isotropic in x and y (added before the prediction, i.e. to P01 * dt, P00 * dt^2).
@@ -223,22 +339,29 @@ class Estimator:
             self._unseen_frames <= self._max_coast_frames
         )
         rate[~self._tracked[self._object_of_channel]] = 0.0  # lost: held where last estimated
+        self._note_tracked()
 
     def _estimate_at(self, t_s: float) -> Estimate:
+        """Step 3: the state predicted from the exposure time to ``t_s``, as an estimate."""
         assert self._t_s is not None
-        lag = t_s - self._t_s
-        value = self._value + self._rate * lag
-        pose = value[self._pose_index]
-        pose[:, 2] = wrap_angles(pose[:, 2])
-        return Estimate(
-            t_s=t_s,
-            robot_ids=self._robot_ids,
-            robot_pose=frozen(pose),
-            robot_velocity=frozen(self._rate[self._pose_index]),
-            ball_position=frozen(value[self._ball_index]),
-            ball_velocity=frozen(self._rate[self._ball_index]),
-            robot_tracked=frozen(self._tracked[: self._n].copy()),
-            ball_tracked=bool(self._tracked[self._n]),
+        lagged = self._lagged
+        np.multiply(self._rate, t_s - self._t_s, out=lagged)
+        lagged += self._value
+        wrap_angles(self._lagged_heading, out=self._lagged_heading)
+        out = frozen(self._filter.take(self._output_index))  # one fresh array; read-only views
+        n = self._n
+        robot_pose = out[: 3 * n].reshape(n, 3)
+        robot_velocity = out[3 * n : 6 * n].reshape(n, 3)
+        ball_position, ball_velocity = out[6 * n : 6 * n + 2], out[6 * n + 2 :]
+        return Estimate(  # positional, in field order: measurably cheaper than keywords
+            t_s,
+            self._robot_ids,
+            robot_pose,
+            robot_velocity,
+            ball_position,
+            ball_velocity,
+            self._robot_tracked,
+            self._ball_tracked,
         )
 
 
