@@ -308,18 +308,14 @@ class Match:
         """The estimate's robots and ball in each frame, as plain floats (both teams read the
         same estimate; the away frame is the field rotated by pi about the centre, as in
         ``Estimate.for_team``)."""
-        home = [
-            RobotView(rid, *pose, *vel)
-            for rid, pose, vel in zip(
-                est.robot_ids, est.robot_pose.tolist(), est.robot_velocity.tolist(), strict=True
-            )
+        ids, poses, velocities = est.robot_ids, est.robot_pose.tolist(), est.robot_velocity.tolist()
+        home = [RobotView(rid, *p, *v) for rid, p, v in zip(ids, poses, velocities, strict=True)]
+        away = [
+            RobotView(rid, -x, -y, wrap_angle(theta + math.pi), -vx, -vy, omega)
+            for rid, (x, y, theta), (vx, vy, omega) in zip(ids, poses, velocities, strict=True)
         ]
         bx, by = est.ball_position.tolist()
         bvx, bvy = est.ball_velocity.tolist()
-        away = [
-            RobotView(r.id, -r.x, -r.y, wrap_angle(r.theta + math.pi), -r.vx, -r.vy, r.omega)
-            for r in home
-        ]
         return {
             HOME: _ViewRows(home, (bx, by, bvx, bvy)),
             AWAY: _ViewRows(away, (-bx, -by, -bvx, -bvy)),

@@ -179,6 +179,11 @@ class Pilot:
             distance_gain_1_s=POSE_DISTANCE_GAIN_1_S,
         )
         self.dt = 1.0 / config.physics.camera_rate_hz
+        self.track_m = config.robot.wheel_track_m
+        self.max_wheel_mps = config.robot.max_wheel_speed_mps
+        # the pose controller's acceleration limits, per tick (m/s, rad/s)
+        self.pose_dv = self.pose_control.max_accel_mps2 * self.dt
+        self.pose_dw = self.pose_control.max_angular_accel_rad_s2 * self.dt
         self.lookahead_s = LOOKAHEAD_TICKS * self.dt
         # each wheel can change its speed by at most mu*g: the body's yaw by 2 mu g / track
         mu_g = config.robot.ground_friction * config.physics.gravity_mps2
@@ -445,31 +450,30 @@ def drive_all(
     (N rows of x, y, theta): the pose controller, the tracking controller, the traction shaping
     and the wheel limit, in plain floats robot by robot (for a handful of robots numpy's
     per-call overhead would cost more than the arithmetic)."""
-    out = np.empty((len(pilots), 2))
-    for k, (pilot, drive, pose) in enumerate(zip(pilots, drives, poses, strict=True)):
-        if isinstance(drive, Wheels):
-            left, right = drive
-            v = 0.5 * (left + right)
-            omega = (right - left) / pilot.config.robot.wheel_track_m
-        else:
-            if isinstance(drive, Body):
-                v, omega = pilot.within_traction(drive.v_mps, drive.omega_rad_s)
-            elif isinstance(drive, PoseGoal):
-                settings = pilot.pose_control
-                v, omega = go_to_pose_one(pose, drive[:3], settings, drive.speed_mps)
-                dv, dw = (
-                    settings.max_accel_mps2 * pilot.dt,
-                    settings.max_angular_accel_rad_s2 * pilot.dt,
-                )
-                v = min(max(v, pilot.last_v - dv), pilot.last_v + dv)  # acceleration limits
-                omega = min(max(omega, pilot.last_omega - dw), pilot.last_omega + dw)
-            else:
-                v, omega = track_one(drive[:3], drive.v_mps, drive.omega_rad_s, pose, pilot.gains)
-                if drive.shaped:
-                    v, omega = pilot.within_traction(v, omega)
-            left, right, v, omega = wheels_one(
-                v, omega, pilot.config.robot.wheel_track_m, pilot.config.robot.max_wheel_speed_mps
+    out: list[tuple[float, float]] = []
+    for pilot, drive, pose in zip(pilots, drives, poses, strict=True):
+        if isinstance(drive, PoseGoal):  # the usual case first
+            v, omega = go_to_pose_one(pose, drive[:3], pilot.pose_control, drive.speed_mps)
+            last_v, last_omega, dv, dw = (
+                pilot.last_v,
+                pilot.last_omega,
+                pilot.pose_dv,
+                pilot.pose_dw,
             )
-        out[k] = left, right
+            v = min(max(v, last_v - dv), last_v + dv)  # acceleration limits
+            omega = min(max(omega, last_omega - dw), last_omega + dw)
+        elif isinstance(drive, Track):
+            v, omega = track_one(drive[:3], drive.v_mps, drive.omega_rad_s, pose, pilot.gains)
+            if drive.shaped:
+                v, omega = pilot.within_traction(v, omega)
+        elif isinstance(drive, Body):
+            v, omega = pilot.within_traction(drive.v_mps, drive.omega_rad_s)
+        else:  # raw wheel speeds
+            left, right = drive
+            out.append((left, right))
+            pilot.last_v, pilot.last_omega = 0.5 * (left + right), (right - left) / pilot.track_m
+            continue
+        left, right, v, omega = wheels_one(v, omega, pilot.track_m, pilot.max_wheel_mps)
+        out.append((left, right))
         pilot.last_v, pilot.last_omega = v, omega
-    return out
+    return np.array(out, dtype=np.float64).reshape(len(pilots), 2)
