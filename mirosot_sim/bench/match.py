@@ -1,7 +1,9 @@
 """Match benchmark: a full default 3v3 match (two 5-minute halves) played headless.
 
-Prints one JSON object: simulated and wall seconds, the real-time factor, where the wall time
-went per camera tick (physics, vision, decision, pilots, referee) and the match's own figures.
+Prints one JSON object: simulated and wall seconds, the real-time factor and the match's own
+figures. ``--stages`` plays the match a second time with every stage of the tick timed (vision,
+decision, pilots, drive, physics, snapshot, referee, observers) and adds the microseconds per
+tick of each: the timers cost a little, so the headline figure is always the untimed run.
 Floor (issue 5): a full match at >= 50x real time on one core.
 """
 
@@ -11,8 +13,12 @@ import argparse
 import json
 import platform
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from mirosot_sim.match.loop import Match
 
 FLOOR_REAL_TIME_FACTOR = 50.0
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "kickoff_3v3.yaml"
@@ -23,6 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default=str(SCENARIO))
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--duration", type=float, default=None, help="simulated s (default: full)")
+    parser.add_argument("--stages", action="store_true", help="also time each stage of the tick")
     args = parser.parse_args(argv)
 
     from mirosot_sim.match.loop import Match
@@ -49,5 +56,54 @@ def main(argv: list[str] | None = None) -> int:
         "meets_floor": result.sim_time_s / wall >= FLOOR_REAL_TIME_FACTOR,
         "python": platform.python_version(),
     }
+    if args.stages:
+        timed_match = Match(scenario, seed=args.seed, duration_s=args.duration)
+        out["stages_us_per_tick"] = stages(timed_match)
     print(json.dumps(out))
     return 0
+
+
+def stages(match: Match) -> dict[str, float]:
+    """Play ``match`` with each stage of ``Match.tick`` timed: microseconds per camera tick
+    (``other``: the loop itself and whatever no stage covers)."""
+    spent: dict[str, float] = {}
+
+    def timed(owner: Any, name: str, stage: str) -> None:
+        call: Callable[..., Any] = getattr(owner, name)
+        spent.setdefault(stage, 0.0)
+
+        def wrapper(*a: Any, **k: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return call(*a, **k)
+            finally:
+                spent[stage] += time.perf_counter() - t0
+
+        setattr(owner, name, wrapper)
+
+    import mirosot_sim.match.loop as loop
+
+    drive_all = loop.drive_all  # a module function: put back afterwards
+    timed(match.camera, "observe", "camera")
+    timed(match.estimator, "update", "estimator")
+    timed(match, "_decide", "decision")
+    timed(match, "_set_obstacles", "pilots")
+    for pilot in match.pilots.values():
+        timed(pilot, "drive", "pilots")
+    timed(loop, "drive_all", "drive")
+    timed(match.world, "set_wheel_targets", "drive")
+    timed(match.world, "step_tick", "physics")
+    timed(match.world, "snapshot", "snapshot")
+    timed(match.referee, "observe", "referee")
+    timed(match, "_observe", "observers")
+    try:
+        t0 = time.perf_counter()
+        result = match.run()
+        wall = time.perf_counter() - t0
+    finally:
+        loop.drive_all = drive_all
+    ticks = max(result.metrics["ticks"], 1)
+    out = {k: round(1e6 * v / ticks, 1) for k, v in sorted(spent.items(), key=lambda kv: -kv[1])}
+    out["other"] = round(1e6 * (wall - sum(spent.values())) / ticks, 1)
+    out["total"] = round(1e6 * wall / ticks, 1)
+    return out
