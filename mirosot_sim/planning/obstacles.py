@@ -217,18 +217,19 @@ class Scene:
         self.obstacles = tuple(obstacles)
         self.settings = settings
         k = len(self.obstacles)
-        self.centres = np.array([[o.x, o.y] for o in self.obstacles], dtype=float).reshape(k, 2)
-        self.velocities = np.array([[o.vx, o.vy] for o in self.obstacles], dtype=float).reshape(
-            k, 2
-        )
-        self.r_o = np.array([settings.r_o(o.radius) for o in self.obstacles], dtype=float)
+        rows = np.array(
+            [(o.x, o.y, o.vx, o.vy, settings.r_o(o.radius)) for o in self.obstacles], dtype=float
+        ).reshape(k, 5)
+        self.centres = rows[:, 0:2]
+        self.velocities = rows[:, 2:4]
+        self.r_o = rows[:, 4]
         # A robot already inside a margin at P (in contact, pushing) cannot leave it at once:
         # that margin is lowered to where it is, so the motion may keep or open the gap but
         # not close it (as r_m below); otherwise no motion at all would be safe.
         start_gap = np.hypot(*(self.centres - ends[0]).T) - CLEARANCE_SLACK_M
         self.lowered = np.flatnonzero(start_gap < self.r_o)
         self.r_o[self.lowered] = start_gap[self.lowered]
-        self.moving = np.array([o.moving for o in self.obstacles], dtype=bool)
+        self.moving = (self.velocities != 0.0).any(axis=1)  # Obstacle.moving
         self.any_moving = bool(self.moving.any())
         self._limit = (self.r_o + CLEARANCE_SLACK_M)[:, None]
         self.field = field
@@ -264,14 +265,17 @@ class Scene:
             ry -= w[:, 1:2] * t
         d = np.sqrt(rx * rx + ry * ry)
         sx, sy = rx[:, 1:] - rx[:, :-1], ry[:, 1:] - ry[:, :-1]
+        step2 = sx * sx + sy * sy  # squared interval lengths
         lower = np.minimum(d[:, :-1], d[:, 1:])
-        lower -= 0.5 * np.sqrt(sx * sx + sy * sy)
+        lower -= 0.5 * np.sqrt(step2)
         limit = self._limit
         ki, ii = np.nonzero((lower <= d.min(axis=1)[:, None]) | (lower < limit))
         ax, ay, bx, by = rx[ki, ii], ry[ki, ii], sx[ki, ii], sy[ki, ii]
-        den = bx * bx + by * by
-        with np.errstate(invalid="ignore", divide="ignore"):
-            tau = np.clip(np.where(den > 0.0, -(ax * bx + ay * by) / den, 0.0), 0.0, 1.0)
+        den = step2[ki, ii]
+        moves = den > 0.0  # a zero-length interval has its closest point at its start
+        tau = np.where(moves, -(ax * bx + ay * by) / np.where(moves, den, 1.0), 0.0)
+        np.maximum(tau, 0.0, out=tau)
+        np.minimum(tau, 1.0, out=tau)
         exact = np.full(lower.shape, np.inf)
         cx, cy = ax + tau * bx, ay + tau * by
         exact[ki, ii] = np.sqrt(cx * cx + cy * cy)
