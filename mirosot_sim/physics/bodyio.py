@@ -12,6 +12,8 @@ default) this class builds that argument struct once and calls the same C functi
 names to do so (``pymunk._chipmunk``, ``Space._space``, ``Buffer._float_arr``), so it checks at
 construction that the fast calls produce exactly what the public ones do, and falls back to the
 public functions if anything is missing or different (pymunk is pinned to 7.x).
+
+:func:`space_stepper` does the same for ``Space.step``: see there.
 """
 
 from __future__ import annotations
@@ -113,3 +115,46 @@ class BodyIO:
         else:  # pragma: no cover - pymunk changed underneath
             self.state[:] = before
             self.public_write()
+
+
+def space_stepper(io: BodyIO) -> Callable[[float], None]:
+    """A function stepping ``io.space`` by ``dt`` (s) as ``Space.step`` does, with less Python.
+
+    ``Space.step`` wraps chipmunk's ``cpSpaceStep`` in bookkeeping that costs about 0.4
+    microseconds a step (more than the C step of an empty space): it checks the masses of bodies
+    added since the last step, locks the space so that callbacks' adds and removes are deferred,
+    and afterwards runs what was deferred and the post-step callbacks. The returned function
+    calls ``cpSpaceStep`` directly under the same lock, and hands over to ``space.step(0.0)``
+    (chipmunk does not step for a zero ``dt``; pymunk still does its bookkeeping) only when
+    there is something to check before the step or deferred work after it: never, in a world
+    built before its first step whose callbacks add and remove nothing. It reaches into pymunk's
+    private names (``Space._space``, ``_locked`` and the bookkeeping containers), so it checks
+    them and that a zero step leaves every body as it was, and else returns ``space.step``.
+    """
+    space = io.space
+    try:
+        from pymunk._chipmunk import lib
+
+        cp_step = lib.cpSpaceStep
+        cp_space = space._space
+        to_check = space._bodies_to_check
+        deferred = (space._add_later, space._remove_later, space._post_step_callbacks)
+        known = not space.threaded and isinstance(space._locked, bool)
+    except (ImportError, AttributeError):  # pragma: no cover - another pymunk
+        return space.step
+    before = io.state.copy()
+    space.step(0.0)  # checks the bodies added so far; must not move anything
+    io.read()
+    if not known or to_check or not np.array_equal(before, io.state):  # pragma: no cover
+        return space.step
+
+    def fast_step(dt: float) -> None:
+        if to_check:  # bodies added since the last step: pymunk checks them
+            space.step(0.0)
+        space._locked = True
+        cp_step(cp_space, dt)
+        space._locked = False
+        if deferred[0] or deferred[1] or deferred[2]:  # callbacks asked for adds or removes
+            space.step(0.0)
+
+    return fast_step

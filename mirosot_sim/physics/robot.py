@@ -34,7 +34,9 @@ The state buffer this module reads and writes is the world's batched body array:
 
 from __future__ import annotations
 
+import importlib
 import math
+from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -66,6 +68,39 @@ _W = slice(10, 12)
 _OFFSET = slice(12, 14)
 _PROBE_OMEGA = slice(14, 16)
 _Z_ROWS = 16
+
+
+def _clip_min_max(x: FloatArray, low: FloatArray, high: FloatArray, out: FloatArray) -> FloatArray:
+    """``out = min(max(x, low), high)`` elementwise, in two numpy calls."""
+    np.minimum(x, high, out=out)
+    return np.maximum(out, low, out=out)
+
+
+def clip_function() -> Callable[..., FloatArray]:
+    """numpy's clip ufunc, or :func:`_clip_min_max` where it is missing or behaves differently.
+
+    ``np.clip`` ends in a ufunc that clips in one call, but reaches it through Python wrappers
+    that cost more than ``np.minimum`` and ``np.maximum`` together. The ufunc is private
+    (``numpy._core.umath.clip``, ``numpy.core.umath.clip`` before numpy 2), so it is checked
+    here against the two public calls, signed zeros, infinities and NaN included.
+    """
+    clip: object = None
+    for module in ("numpy._core.umath", "numpy.core.umath"):
+        try:
+            clip = getattr(importlib.import_module(module), "clip", None)
+        except ImportError:
+            continue
+        if clip is not None:
+            break
+    if not isinstance(clip, np.ufunc):
+        return _clip_min_max
+    x = np.array([-np.inf, -2.0, -1.0, -0.5, -0.0, 0.0, 0.5, 1.0, 2.0, np.inf, np.nan])
+    low, high = np.full(x.shape, -1.0), np.ones(x.shape)
+    want = _clip_min_max(x, low, high, out=np.empty(x.shape))
+    got = clip(x, low, high, out=np.empty(x.shape))
+    if want.tobytes() != got.tobytes():  # pragma: no cover - numpy changed underneath
+        return _clip_min_max
+    return clip
 
 
 def robot_moment(mass_kg: float, size_m: float) -> float:
@@ -119,11 +154,17 @@ class RobotFleet:
         self._new = np.zeros((4, n))  # rows [w', F] after a step
         self._one = np.ones((2, n))
         self._minus_one = -self._one
+        self._clip = clip_function()  # the motor commands' clip to [-1, 1], one call
+        m = self.motor  # set-points are clipped to the maximum speed, times (u_ff/w + K)
+        self._max_target = np.full((2, n), m.max_speed_mps)
+        self._min_target = -self._max_target
+        self._offset_gain = np.full((2, n), m.feed_forward_per_mps + m.loop_gain_per_mps)
         self._e_theta = np.zeros(STATE_COLUMNS)
         self._e_theta[ANGLE] = 1.0
         self._e_theta[OMEGA] = self.dt
         self._direct = False  # True: commands set by set_motor_commands, no speed loop
-        self._trig = np.ones((n, 7))
+        self._trig = np.ones((n, 7))  # [cos, cos, sin, sin, 1, 1, 1] for the slip
+        self._trig_cos, self._trig_sin = self._trig[:, 0:2], self._trig[:, 2:4]
         self._slip_terms = np.zeros((n, 7))
         self._slip_matrix = slip_matrix(self.half_track)
         self._build_matrices()
@@ -131,6 +172,7 @@ class RobotFleet:
         self._zt = z.T
         self._zp, self._zw, self._zoff, self._zo = z[_P], z[_W], z[_OFFSET], z[_PROBE_OMEGA]
         self._zu, self._zu_step = z[_U], z[_U_STEP]
+        self._zw_t = self._zw.T
         self._z_after_u = z[_P.start :]  # what the predicted command is computed from
         self._z_after_u_step = z[_U.start :]  # ... and the command during the step
         self._new_w = self._new[0:2]
@@ -201,24 +243,24 @@ class RobotFleet:
         np.dot(self._robots, self._e_theta, out=self._theta)  # the heading during the solve
         np.cos(self._theta, out=self._cos)
         np.sin(self._theta, out=self._sin)
-        np.multiply(self._robots_t, self._h, out=self._zp)
+        zp = self._zp
+        zp[...] = self._robots_t  # a transposing copy, then one contiguous product (cheaper)
+        np.multiply(zp, self._h, out=zp)
         if not self._direct:
             u = self._zu
             np.dot(self._loop_matrix, self._z_after_u, out=u)
-            np.minimum(u, self._one, out=u)
-            np.maximum(u, self._minus_one, out=u)
+            self._clip(u, self._minus_one, self._one, out=u)
         np.dot(self._zt, self._probe_matrix, out=self._probe_rows)
 
     def post_step(self) -> None:
         """The wheels' speeds after the step, from the longitudinal forces the solver applied."""
-        np.copyto(self._zo, self._probe_omega_t)
+        self._zo[...] = self._probe_omega_t  # item assignment: cheaper than np.copyto
         if not self._direct:
             u = self._zu_step
             np.dot(self._command_matrix, self._z_after_u_step, out=u)
-            np.minimum(u, self._one, out=u)
-            np.maximum(u, self._minus_one, out=u)
+            self._clip(u, self._minus_one, self._one, out=u)
         np.dot(self._speed_matrix, self._z, out=self._new)
-        np.copyto(self._zw, self._new_w)
+        self._zw[...] = self._new_w
 
     # --- commands and state -----------------------------------------------------------------------
     def set_wheel_targets(self, targets: npt.ArrayLike) -> None:
@@ -226,10 +268,9 @@ class RobotFleet:
         t = np.asarray(targets, dtype=np.float64)
         if t.shape != (self.count, 2):
             raise ValueError(f"wheel targets must be ({self.count}, 2), got {t.shape}")
-        offset, m = self._zoff, self.motor
-        np.minimum(t.T, m.max_speed_mps, out=offset)
-        np.maximum(offset, -m.max_speed_mps, out=offset)
-        offset *= m.feed_forward_per_mps + m.loop_gain_per_mps
+        offset = self._zoff
+        self._clip(t.T, self._min_target, self._max_target, out=offset)
+        np.multiply(offset, self._offset_gain, out=offset)
         self._direct = False
 
     def set_motor_commands(self, commands: npt.ArrayLike) -> None:
@@ -265,19 +306,20 @@ class RobotFleet:
     def wheel_slip(self, rows: FloatArray) -> FloatArray:
         """Slip velocity (N, 2, 2) of each wheel's contact point relative to its surface velocity.
 
-        ``rows`` are the robots' rows of :func:`observe` (their last columns are scratch).
-        ``[:, wheel, 0]`` is longitudinal (the contact point's speed along the heading minus the
-        wheel's surface speed), ``[:, wheel, 1]`` lateral (its speed across the heading; both
-        wheels share it, since yaw moves points on the wheel axis only along the heading).
+        ``rows`` are :func:`observe`'s rows of the robots (first) and maybe the ball (their last
+        columns are scratch: the robots' get the wheel speeds). ``[:, wheel, 0]`` is
+        longitudinal (the contact point's speed along the heading minus the wheel's surface
+        speed), ``[:, wheel, 1]`` lateral (its speed across the heading; both wheels share it,
+        since yaw moves points on the wheel axis only along the heading).
         """
-        theta = rows[:, 2:3]
-        trig = self._trig  # [cos, cos, sin, sin, 1, 1, 1]
-        np.cos(theta, out=trig[:, 0:2])
-        np.sin(theta, out=trig[:, 2:4])
-        np.copyto(rows[:, WHEEL_COLUMNS], self._zw.T)
+        robots = rows[0 : self.count]
+        theta = robots[:, 2:3]
+        np.cos(theta, out=self._trig_cos)
+        np.sin(theta, out=self._trig_sin)
+        robots[:, WHEEL_COLUMNS] = self._zw_t
         terms = self._slip_terms
-        np.multiply(rows[:, _OBS_SLIP], trig, out=terms)
-        return np.asarray(terms @ self._slip_matrix).reshape(self.count, 2, 2)
+        np.multiply(robots[:, _OBS_SLIP], self._trig, out=terms)
+        return np.dot(terms, self._slip_matrix).reshape(self.count, 2, 2)
 
 
 #: An observation row: [x, y, theta, vx, vy, omega] then, for the slip, [vx, vy, vy, vx, omega]
@@ -292,7 +334,7 @@ for _col, _src in enumerate((X, Y, ANGLE, VX, VY, OMEGA, VX, VY, VY, VX, OMEGA))
 
 def observe(state_rows: FloatArray) -> FloatArray:
     """Observation rows (K, 13) of state-buffer rows (K, 6): see :data:`OBSERVE`."""
-    return np.asarray(state_rows @ OBSERVE)
+    return np.dot(state_rows, OBSERVE)
 
 
 def slip_matrix(half_track: float) -> FloatArray:

@@ -38,7 +38,7 @@ import pymunk.batch as pb
 from mirosot_sim.config.schema import Config
 from mirosot_sim.field import Field
 from mirosot_sim.physics.ball import Ball
-from mirosot_sim.physics.bodyio import BodyIO, X, Y
+from mirosot_sim.physics.bodyio import BodyIO, X, Y, space_stepper
 from mirosot_sim.physics.robot import WHEEL_COLUMNS, RobotFleet, observe
 from mirosot_sim.physics.snapshot import ROBOT_IDS, Snapshot
 from mirosot_sim.physics.walls import wall_polygons
@@ -147,12 +147,14 @@ class World:
         self._check_order()
         self.robots.bind(self._state)
         self._ball_row = self._state[n]
+        self._count = n
+        self._observed = self._state[0 : n + 1]  # the rows a snapshot shows: robots, ball
         self.ball.bind(self._ball_row)
         self._half_length = self.field.half_length
 
         self._pre_step = self.robots.pre_step
         self._post_step = self.robots.post_step
-        self._space_step = space.step
+        self._space_step = space_stepper(self._io)
         self._write, self._read = self._io.write, self._io.read
         for rid in self.robot_ids:
             self.place_robot(rid, *_START[rid])
@@ -220,19 +222,7 @@ class World:
     # --- stepping --------------------------------------------------------------------------------
     def step(self) -> None:
         """One physics substep of ``dt``."""
-        self._pre_step()
-        self._write()
-        self._space_step(self.dt)
-        self._read()
-        self._post_step()
-        ball = self.ball
-        if ball.touched or ball.contacts:
-            ball.in_contact()
-        elif ball.countdown:
-            ball.countdown -= 1
-            if not ball.countdown:
-                ball.transition()
-        self.steps += 1
+        self._advance(1)
 
     def step_tick(self) -> int:
         """One camera tick (``substeps`` steps): the goal side (+1/-1) entered first, else 0.
@@ -240,12 +230,34 @@ class World:
         The goal is latched at the first substep in which the ball is wholly inside a goal, so
         a fast ball cannot cross the line and bounce out between two ticks unnoticed.
         """
+        return self._advance(self.substeps)
+
+    def _advance(self, steps: int) -> int:
+        """``steps`` physics substeps (see the module's docstring); the goal entered first."""
         goal = 0
-        row, hl, step = self._ball_row, self._half_length, self.step
-        for _ in range(self.substeps):
-            step()
+        pre_step, write, space_step, read, post_step = (
+            self._pre_step,
+            self._write,
+            self._space_step,
+            self._read,
+            self._post_step,
+        )
+        dt, ball, row, hl = self.dt, self.ball, self._ball_row, self._half_length
+        for _ in range(steps):
+            pre_step()
+            write()
+            space_step(dt)
+            read()
+            post_step()
+            if ball.touched or ball.contacts:
+                ball.in_contact()
+            elif ball.countdown:
+                ball.countdown -= 1
+                if not ball.countdown:
+                    ball.transition()
             if not goal and abs(row[X]) > hl:
-                goal = self.field.ball_in_goal(float(row[X]), float(row[Y]), self.ball.radius)
+                goal = self.field.ball_in_goal(float(row[X]), float(row[Y]), ball.radius)
+        self.steps += steps
         return goal
 
     @property
@@ -256,13 +268,13 @@ class World:
     # --- observation -----------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
         """The truth now, as plain read-only arrays (a new copy each call)."""
-        n = len(self.robot_ids)
-        rows = observe(self._state[0 : n + 1])  # [x, y, theta, vx, vy, omega, ...]: robots, ball
-        slip = self.robots.wheel_slip(rows[0:n])  # also puts the wheel speeds into rows
-        rows.flags.writeable = False
-        slip.flags.writeable = False
+        n = self._count
+        rows = observe(self._observed)  # [x, y, theta, vx, vy, omega, ...]: robots, ball
+        slip = self.robots.wheel_slip(rows)  # also puts the wheel speeds into the robots' rows
+        rows.setflags(write=False)
+        slip.setflags(write=False)
         return Snapshot(
-            t_s=self.time_s,
+            t_s=self.steps / self._rate,
             robot_ids=self.robot_ids,
             robot_pose=rows[0:n, 0:3],
             robot_velocity=rows[0:n, 3:6],
