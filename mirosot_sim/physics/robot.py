@@ -25,7 +25,7 @@ The coupling of wheel speed, speed loop and ground force is semi-implicit (see
 :class:`mirosot_sim.control.motor.WheelCoupling`): the solver's target is the wheel's predicted
 end-of-step speed, and the wheel's speed is then integrated from the force the solver applied.
 Every number here is per substep and vectorised over the N robots' 2N wheels (left, right): a
-substep is 14 numpy calls on small arrays, four of them matrix products with constant matrices.
+substep is 13 numpy calls on small arrays, four of them matrix products with constant matrices.
 
 The state buffer this module reads and writes is the world's batched body array: one row
 ``[angle, x, y, vx, vy, omega]`` per body, the N robots first, then the ball, then the 2N probes
@@ -71,7 +71,7 @@ _Z_ROWS = 16
 
 
 def _clip_min_max(x: FloatArray, low: FloatArray, high: FloatArray, out: FloatArray) -> FloatArray:
-    """``out = min(max(x, low), high)`` elementwise, in two numpy calls."""
+    """``out = max(min(x, high), low)`` elementwise, in two numpy calls."""
     np.minimum(x, high, out=out)
     return np.maximum(out, low, out=out)
 
@@ -181,6 +181,8 @@ class RobotFleet:
         self._robots_t = self._robots.T
         self._probe_rows = np.zeros((n, 2 * STATE_COLUMNS))
         self._probe_omega_t = self._probe_rows[:, OMEGA::STATE_COLUMNS].T
+        #: One substep: before pymunk's step, then after it (rebuilt by :meth:`bind`).
+        self.pre_step, self.post_step = self._substep_functions()
 
     # --- the linear maps of one substep ---------------------------------------------------------
     def _build_matrices(self) -> None:
@@ -236,31 +238,44 @@ class RobotFleet:
         self._robots_t = self._robots.T
         self._probe_rows = state[n + 1 : 3 * n + 1].reshape(n, 2 * STATE_COLUMNS)
         self._probe_omega_t = self._probe_rows[:, OMEGA::STATE_COLUMNS].T
+        self.pre_step, self.post_step = self._substep_functions()
 
     # --- per substep ------------------------------------------------------------------------------
-    def pre_step(self) -> None:
-        """Speed loops, the wheels' target speeds, and the probes' rows in the state buffer."""
-        np.dot(self._robots, self._e_theta, out=self._theta)  # the heading during the solve
-        np.cos(self._theta, out=self._cos)
-        np.sin(self._theta, out=self._sin)
-        zp = self._zp
-        zp[...] = self._robots_t  # a transposing copy, then one contiguous product (cheaper)
-        np.multiply(zp, self._h, out=zp)
-        if not self._direct:
-            u = self._zu
-            np.dot(self._loop_matrix, self._z_after_u, out=u)
-            self._clip(u, self._minus_one, self._one, out=u)
-        np.dot(self._zt, self._probe_matrix, out=self._probe_rows)
+    def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
+        """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
+        calls them once each; local names cost less than this object's attributes)."""
+        dot, cos, sin, multiply, clip = np.dot, np.cos, np.sin, np.multiply, self._clip
+        robots, robots_t, e_theta, theta = self._robots, self._robots_t, self._e_theta, self._theta
+        h, cos_h, sin_h, zp, zt, z = self._h, self._cos, self._sin, self._zp, self._zt, self._z
+        low, high, u, u_step = self._minus_one, self._one, self._zu, self._zu_step
+        loop_matrix, after_u = self._loop_matrix, self._z_after_u
+        command_matrix, after_u_step = self._command_matrix, self._z_after_u_step
+        probe_rows, probe_matrix = self._probe_rows, self._probe_matrix
+        probe_omega_t, zo, zw = self._probe_omega_t, self._zo, self._zw
+        new, new_w, speed_matrix = self._new, self._new_w, self._speed_matrix
 
-    def post_step(self) -> None:
-        """The wheels' speeds after the step, from the longitudinal forces the solver applied."""
-        self._zo[...] = self._probe_omega_t  # item assignment: cheaper than np.copyto
-        if not self._direct:
-            u = self._zu_step
-            np.dot(self._command_matrix, self._z_after_u_step, out=u)
-            self._clip(u, self._minus_one, self._one, out=u)
-        np.dot(self._speed_matrix, self._z, out=self._new)
-        self._zw[...] = self._new_w
+        def pre_step() -> None:
+            """Speed loops, the wheels' target speeds, and the probes' rows in the state buffer."""
+            dot(robots, e_theta, out=theta)  # the heading during the solve
+            cos(theta, out=cos_h)
+            sin(theta, out=sin_h)
+            zp[...] = robots_t  # a transposing copy, then one contiguous product (cheaper)
+            multiply(zp, h, out=zp)
+            if not self._direct:
+                dot(loop_matrix, after_u, out=u)
+                clip(u, low, high, out=u)
+            dot(zt, probe_matrix, out=probe_rows)
+
+        def post_step() -> None:
+            """The wheels' speeds after the step, from the ground forces the solver applied."""
+            zo[...] = probe_omega_t  # item assignment: cheaper than np.copyto
+            if not self._direct:
+                dot(command_matrix, after_u_step, out=u_step)
+                clip(u_step, low, high, out=u_step)
+            dot(speed_matrix, z, out=new)
+            zw[...] = new_w
+
+        return pre_step, post_step
 
     # --- commands and state -----------------------------------------------------------------------
     def set_wheel_targets(self, targets: npt.ArrayLike) -> None:

@@ -8,8 +8,10 @@ import subprocess
 import sys
 
 import numpy as np
+import pymunk
 import pytest
 
+import mirosot_sim.physics.robot as robot_module
 import mirosot_sim.physics.world as world_module
 from mirosot_sim.config import default_config
 from mirosot_sim.physics import ROBOT_IDS, Snapshot, World
@@ -168,3 +170,28 @@ def test_fast_state_io_matches_pymunk_batch_public_functions(
     public = World(CONFIG)
     assert not public._io.fast
     assert _digest(_run(fast, seed=1, ticks=60)) == _digest(_run(public, seed=1, ticks=60))
+
+
+def test_fast_space_step_matches_pymunk_space_step(monkeypatch: pytest.MonkeyPatch) -> None:
+    fast = World(CONFIG)
+    assert fast._space_step != fast.space.step  # the direct C step is in use on pinned pymunk
+    monkeypatch.setattr(world_module, "space_stepper", lambda io: io.space.step)
+    public = World(CONFIG)
+    assert _digest(_run(fast, seed=2, ticks=120)) == _digest(_run(public, seed=2, ticks=120))
+
+
+def test_fast_space_step_still_runs_what_a_callback_deferred() -> None:
+    world = World(CONFIG)
+    extra = pymunk.Body(1.0, 1.0)
+    world.space.add_post_step_callback(lambda space, key: space.add(extra), "add")
+    world.step()
+    assert extra in world.space.bodies
+
+
+def test_clip_ufunc_matches_minimum_then_maximum() -> None:
+    clip = robot_module.clip_function()
+    assert isinstance(clip, np.ufunc)  # numpy's clip ufunc is in use on this numpy
+    x = np.random.default_rng(0).normal(0.0, 2.0, (2, 6))
+    low, high = np.full((2, 6), -1.0), np.ones((2, 6))
+    want = robot_module._clip_min_max(x, low, high, out=np.empty((2, 6)))
+    assert clip(x, low, high, out=np.empty((2, 6))).tobytes() == want.tobytes()
