@@ -10,7 +10,7 @@ of the *state buffer* (every body's ``[angle, x, y, vx, vy, omega]`` in one nump
 :mod:`~mirosot_sim.physics.bodyio`), the buffer is written into pymunk in one call, the space
 steps ``dt``, the buffer is read back in one call, the wheels integrate the ground forces the
 solver applied, and the ball's friction mode is advanced. Python touches pymunk only in those
-three calls; the rest is numpy on small arrays and a few plain floats (about 20 microseconds a
+three calls; the rest is numpy on small arrays and a few plain floats (about 15 microseconds a
 substep for six robots, see ``mirosot-sim bench physics``). A placement writes the buffer too,
 so the next write carries it into pymunk; a body's attributes must never be set directly, or
 the next write would undo it.
