@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -9,11 +10,23 @@ import pytest
 
 from mirosot_sim.config import default_config
 from mirosot_sim.field import Field
-from mirosot_sim.planning import Limits, plan_path
+from mirosot_sim.planning import (
+    BezierCurve,
+    Limits,
+    cubic_control_points,
+    paper_sides,
+    plan_path,
+)
+from mirosot_sim.planning.plan import run_profile
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.selection import ArrivalSelector, earliest_arrival, intercept
-from mirosot_sim.strategy.travel import travel_time
+from mirosot_sim.strategy.travel import (
+    ESTIMATE_SAMPLES,
+    UNIFORM_U,
+    profile_time,
+    travel_time,
+)
 
 CONFIG = default_config()
 FIELD = Field(CONFIG.field)
@@ -118,3 +131,63 @@ def test_a_robot_in_front_of_the_ball_goes_round_it() -> None:
     behind = robot("home2", -0.3, 0.0, 0.0)
     strike = actions.hit_command(ball, (0.7, 0.0), 1.0, CONFIG, FIELD, behind)
     assert strike.x == pytest.approx(-actions.contact_offset(CONFIG))
+
+
+def test_the_travel_estimate_is_run_profile_on_its_grid_to_the_bit() -> None:
+    """``profile_time`` skips the curve object and the profile arrays, not a rounding step."""
+    rng = np.random.default_rng(5)
+    limits = Limits.from_config(CONFIG.planner)
+    for k in range(300):
+        p, s = tuple(rng.uniform(-0.7, 0.7, 2)), tuple(rng.uniform(-0.7, 0.7, 2))
+        theta1, theta2 = rng.uniform(-3.2, 3.2, 2)
+        v0 = 0.0 if k % 5 == 0 else float(rng.uniform(0.0, limits.vmax))
+        vs = 0.0 if k % 7 == 0 else float(rng.uniform(0.0, limits.vmax))
+        d1, d2, _ = paper_sides(p, theta1, s, theta2, v0, vs, limits)
+        cp = cubic_control_points(p, theta1, s, theta2, d1, d2)
+        ref = run_profile(BezierCurve(cp), v0, vs, limits, ESTIMATE_SAMPLES, u=UNIFORM_U)
+        assert profile_time(cp, v0, vs, limits) == (ref.travel_time, ref.arrival_margin)
+
+
+def test_the_view_keeps_its_ball_floats() -> None:
+    v = view((robot("home1", -0.7, 0.0, 0.0),), (0.25, -0.5))
+    assert v.ball == (0.25, -0.5, 0.0, 0.0) and v.ball is v.ball
+    moved = dataclasses.replace(v, ball_position=np.array((0.1, 0.2)))
+    assert moved.ball == (0.1, 0.2, 0.0, 0.0)
+
+
+def test_wall_directions_and_shot_aims_match_their_plain_definitions() -> None:
+    """``reachable_direction`` and ``shot_aim`` against a literal reading of their docstrings
+    (Field.clear_of_walls for every direction; every aim scored)."""
+    rng = np.random.default_rng(8)
+    d, size = actions.contact_offset(CONFIG), CONFIG.robot.size_m
+    hl, hw = FIELD.half_length, FIELD.half_width
+    width = size / 2.0 + CONFIG.ball.diameter_m / 2.0
+    for _ in range(400):
+        ball = (float(rng.uniform(-hl, hl)), float(rng.uniform(-hw, hw)))
+        theta2 = float(rng.uniform(-math.pi, math.pi))
+        expected = next(
+            (
+                theta2 + step
+                for step in actions.WALL_DIRECTION_STEPS
+                if FIELD.clear_of_walls(
+                    ball[0] - d * math.cos(theta2 + step),
+                    ball[1] - d * math.sin(theta2 + step),
+                    0.5 * size + 0.005,
+                )
+            ),
+            theta2,
+        )
+        assert actions.reachable_direction(ball, theta2, d, size, FIELD) == expected
+
+        own = tuple(robot(f"home{i}", *rng.uniform(-0.8, 0.8, 2), 0.0) for i in (1, 2, 3))
+        opponents = tuple(robot(f"away{i}", *rng.uniform(0.0, hl, 2), 0.0) for i in (1, 2, 3))
+        v = TeamView(0.0, "home", own, opponents, np.array(ball), np.zeros(2), FIELD, CONFIG)
+        keeper = min(opponents, key=lambda r: (hl - r.x) ** 2 + r.y * r.y)
+        gw = FIELD.goal_half_width - CONFIG.ball.diameter_m
+        blockers = tuple(r for r in opponents + own if r.id != "home2")
+        scored = []
+        for aim in [(hl + 0.02, y) for y in (-0.6 * gw, 0.0, 0.6 * gw)]:
+            clear = actions.line_is_clear(ball, aim, blockers, width)
+            scored.append(((1.0 if clear else 0.0) + abs(aim[1] - keeper.y), aim, clear))
+        best = max(scored, key=lambda s: s[0])  # the first of equal scores, as shot_aim
+        assert actions.shot_aim(v, ball, "home2") == (best[1], best[2])

@@ -115,10 +115,12 @@ class MatchResult:
 
 
 class _ViewRows(NamedTuple):
-    """One frame's robots (in ``robot_ids`` order) and ball (x, y, vx, vy) for the views."""
+    """One frame's robots of each team (in ``robot_ids`` order) and ball, for the views."""
 
-    robots: list[RobotView]
-    ball: tuple[float, float, float, float]
+    home: tuple[RobotView, ...]  # the home team's robots
+    away: tuple[RobotView, ...]  # the away team's
+    ball_position: np.ndarray  # (2,) m, read-only
+    ball_velocity: np.ndarray  # (2,) m/s, read-only
 
 
 @dataclass
@@ -272,26 +274,27 @@ class Match:
     def _decide(self, estimate: Estimate) -> dict[str, Command]:
         out: dict[str, Command] = {}
         rows = self._view_rows(estimate)
+        overrides = self.overrides
         for team in TEAMS:
             ids = self._team_ids[team]
             if not ids:
                 continue
             frame = self.frame_of(team)
             view = self._view(estimate.t_s, rows[frame], team)
-            spec = self.scenario.teams[team]
             try:
                 decided: dict[str, Command] = dict(self.strategies[team].decide(view))
             except Exception as exc:  # a user's strategy: report it, do not crash the caller
-                raise StrategyError(team, spec.strategy, exc) from exc
+                raise StrategyError(team, self.scenario.teams[team].strategy, exc) from exc
+            away = frame == AWAY
             for rid in ids:
-                if rid in self.overrides:  # script commands are in the field frame
-                    forced = self.overrides[rid]
+                if rid in overrides:  # script commands are in the field frame
+                    forced = overrides[rid]
                     if isinstance(forced, HitBall) and self.world.last_touch == rid:
                         if rid in self._striking:  # struck: the script's hit is done
-                            forced = self.overrides[rid] = Hold()
+                            forced = overrides[rid] = Hold()
                         else:  # brushed the ball on the way round it: not the hit yet
                             self.world.last_touch = None
-                    decided[rid] = mirrored(forced) if frame == AWAY else forced
+                    decided[rid] = mirrored(forced) if away else forced
                 if rid not in decided:
                     continue
                 cmd = decided[rid]
@@ -301,47 +304,53 @@ class Match:
                         self._striking.add(rid)
                     else:
                         self._striking.discard(rid)
-                out[rid] = mirrored(cmd) if frame == AWAY else cmd
+                out[rid] = mirrored(cmd) if away else cmd
         return out
 
     def _view_rows(self, est: Estimate) -> dict[str, _ViewRows]:
-        """The estimate's robots and ball in each frame, as plain floats (both teams read the
+        """The estimate's robots and ball in each frame, split by team (both teams read the
         same estimate; the away frame is the field rotated by pi about the centre, as in
         ``Estimate.for_team``)."""
-        ids, poses, velocities = est.robot_ids, est.robot_pose.tolist(), est.robot_velocity.tolist()
-        home = [RobotView(rid, *p, *v) for rid, p, v in zip(ids, poses, velocities, strict=True)]
-        away = [
-            RobotView(rid, -x, -y, wrap_angle(theta + math.pi), -vx, -vy, omega)
-            for rid, (x, y, theta), (vx, vy, omega) in zip(ids, poses, velocities, strict=True)
-        ]
-        bx, by = est.ball_position.tolist()
-        bvx, bvy = est.ball_velocity.tolist()
+        poses, velocities = est.robot_pose.tolist(), est.robot_velocity.tolist()
+        make = RobotView._make  # cheaper than calling the class
+        # each team's robots as seen in the home frame and in the away frame
+        seen: dict[bool, tuple[list[RobotView], list[RobotView]]] = {
+            True: ([], []),
+            False: ([], []),
+        }
+        for rid, (x, y, theta), (vx, vy, omega), home in zip(
+            est.robot_ids, poses, velocities, self._is_home, strict=True
+        ):
+            in_home_frame, in_away_frame = seen[home]
+            in_home_frame.append(make((rid, x, y, theta, vx, vy, omega)))
+            in_away_frame.append(make((rid, -x, -y, wrap_angle(theta + math.pi), -vx, -vy, omega)))
+        (home_h, home_a), (away_h, away_a) = seen[True], seen[False]
+        position, velocity = est.ball_position, est.ball_velocity  # read-only as a rule
+        if position.flags.writeable or velocity.flags.writeable:
+            position, velocity = frozen(position.copy()), frozen(velocity.copy())
         return {
-            HOME: _ViewRows(home, (bx, by, bvx, bvy)),
-            AWAY: _ViewRows(away, (-bx, -by, -bvx, -bvy)),
+            HOME: _ViewRows(tuple(home_h), tuple(away_h), position, velocity),
+            AWAY: _ViewRows(tuple(home_a), tuple(away_a), frozen(-position), frozen(-velocity)),
         }
 
     def _view(self, t_s: float, rows: _ViewRows, team: str) -> TeamView:
-        own: list[RobotView] = []
-        opp: list[RobotView] = []
-        mine = team == HOME
-        for robot, home in zip(rows.robots, self._is_home, strict=True):
-            (own if home == mine else opp).append(robot)
-        bx, by, bvx, bvy = rows.ball
         score = self.referee.score
-        other = AWAY if team == HOME else HOME
-        return TeamView(
-            t_s=t_s,
-            team=team,
-            own=tuple(own),
-            opponents=tuple(opp),
-            ball_position=frozen(np.array((bx, by))),
-            ball_velocity=frozen(np.array((bvx, bvy))),
-            field=self.field,
-            config=self.config,
-            score_own=score[team],
-            score_opponent=score[other],
-            restart=self.restart,
+        if team == HOME:
+            own, opponents, other = rows.home, rows.away, AWAY
+        else:
+            own, opponents, other = rows.away, rows.home, HOME
+        return TeamView(  # positional, in field order: measurably cheaper than keywords
+            t_s,
+            team,
+            own,
+            opponents,
+            rows.ball_position,
+            rows.ball_velocity,
+            self.field,
+            self.config,
+            score[team],
+            score[other],
+            self.restart,
         )
 
     def _observe(self, snap: Snapshot) -> None:

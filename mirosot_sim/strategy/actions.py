@@ -9,6 +9,7 @@ Team-relative frame (own goal at -x), metres, m/s, radians.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 from mirosot_sim.config import Config
@@ -39,7 +40,7 @@ STRIKING_ALIGNED_COS = math.cos(math.radians(60.0))  # ... and keeps striking wi
 #: A ball estimated slower than this (m/s) is taken to be at rest: the estimator's velocity
 #: noise on a still ball (a few cm/s) would otherwise move the intercept point around.
 BALL_AT_REST_MPS = 0.08
-#: Horizon of the moving-ball intercept (s) and its fixed-point iterations.
+#: Horizon of the moving-ball intercept (s) and its fixed-point iterations (one at least).
 INTERCEPT_HORIZON_S = 2.0
 INTERCEPT_ITERATIONS = 2
 
@@ -157,11 +158,16 @@ def reachable_direction(
 ) -> float:
     """The hit direction nearest ``theta2`` whose contact point a robot can stand on (at least
     half a robot inside the walls and corner cuts); ``theta2`` itself when none is."""
+    bx, by = ball
     need = 0.5 * size + 0.005
+    # Field.clear_of_walls(x, y, need) for every direction tried, its bounds worked out once
+    hl, hw = field.half_length - need, field.half_width - need
+    cut = field.half_length + field.half_width - field.config.corner_leg_m
+    cut -= need * math.sqrt(2.0)
     for step in WALL_DIRECTION_STEPS:
         angle = theta2 + step
-        cx, cy = ball[0] - offset * math.cos(angle), ball[1] - offset * math.sin(angle)
-        if field.clear_of_walls(cx, cy, need):
+        x, y = abs(bx - offset * math.cos(angle)), abs(by - offset * math.sin(angle))
+        if x <= hl and y <= hw and x + y <= cut:
             return angle
     return theta2
 
@@ -185,7 +191,7 @@ def predict_ball(view: TeamView, tau: float) -> tuple[float, float]:
 
 
 def line_is_clear(
-    a: tuple[float, float], b: tuple[float, float], others: tuple[RobotView, ...], width: float
+    a: tuple[float, float], b: tuple[float, float], others: Iterable[RobotView], width: float
 ) -> bool:
     """Whether no robot's centre lies within ``width`` of the segment a-b."""
     ax, ay = a
@@ -208,20 +214,25 @@ def shot_aim(
     """The open part of the opponents' goal (away from their keeper) and whether the line to it
     is clear of every robot but the shooter."""
     hl = view.field.half_length
-    gw = view.field.goal_half_width - view.config.ball.diameter_m
+    ball_d = view.config.ball.diameter_m
+    gw = view.field.goal_half_width - ball_d
     keeper_y, nearest = None, math.inf  # their robot nearest the goal's centre
     for r in view.opponents:
         d = (hl - r.x) ** 2 + r.y * r.y
         if d < nearest:
             keeper_y, nearest = r.y, d
     candidates = [(hl + 0.02, y) for y in (-0.6 * gw, 0.0, 0.6 * gw)]
-    blockers = tuple(r for r in view.opponents + view.own if r.id != shooter)
-    width = view.config.robot.size_m / 2.0 + view.config.ball.diameter_m / 2.0
+    blockers = [r for r in view.opponents if r.id != shooter]
+    blockers += [r for r in view.own if r.id != shooter]
+    width = view.config.robot.size_m / 2.0 + ball_d / 2.0
 
     best, best_score, best_clear = candidates[0], -math.inf, False
     for aim in candidates:  # a clear line first, then the widest gap to their keeper
+        gap = abs(aim[1] - keeper_y) if keeper_y is not None else 1.0
+        if 1.0 + gap <= best_score:
+            continue  # it would not win even with a clear line: no need to look
         clear = line_is_clear(ball, aim, blockers, width)
-        score = (1.0 if clear else 0.0) + (abs(aim[1] - keeper_y) if keeper_y is not None else 1.0)
+        score = (1.0 if clear else 0.0) + gap
         if score > best_score:
             best, best_score, best_clear = aim, score, clear
     return best, best_clear

@@ -11,8 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import cached_property
-from typing import Any, NamedTuple, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, overload, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
@@ -54,6 +53,25 @@ class BallView(NamedTuple):
         return math.hypot(self.vx, self.vy)
 
 
+class _BallOfView:
+    """``TeamView.ball``: worked out on first use and kept in the view's ``__dict__``, as
+    ``functools.cached_property`` does but without the lock that one takes in Python 3.11 (a
+    view is read by its team's strategy only)."""
+
+    @overload
+    def __get__(self, view: None, owner: type | None = None) -> _BallOfView: ...
+
+    @overload
+    def __get__(self, view: TeamView, owner: type | None = None) -> BallView: ...
+
+    def __get__(self, view: TeamView | None, owner: type | None = None) -> BallView | _BallOfView:
+        if view is None:
+            return self
+        (x, y), (vx, vy) = view.ball_position.tolist(), view.ball_velocity.tolist()
+        ball = view.__dict__["ball"] = BallView(x, y, vx, vy)
+        return ball
+
+
 @dataclass(frozen=True)
 class TeamView:
     """What one team knows at time ``t_s``, in its own frame (own goal at -x)."""
@@ -70,11 +88,8 @@ class TeamView:
     score_opponent: int = 0
     restart: str | None = None  # the referee's last restart this tick: kickoff, free_ball, ...
 
-    @cached_property
-    def ball(self) -> BallView:
-        """``ball_position`` and ``ball_velocity`` as plain floats (cheaper arithmetic)."""
-        (x, y), (vx, vy) = self.ball_position.tolist(), self.ball_velocity.tolist()
-        return BallView(x, y, vx, vy)
+    #: ``ball_position`` and ``ball_velocity`` as plain floats (cheaper arithmetic).
+    ball = _BallOfView()
 
     def robot(self, robot_id: str) -> RobotView:
         for r in self.own + self.opponents:

@@ -16,10 +16,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from mirosot_sim.config import Config
+from mirosot_sim.field import Field
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import Command, GoToPose, PlanTo
@@ -44,6 +46,54 @@ SUPPORT_Y_M = 0.25
 SHOOT_RANGE_M = 1.0
 
 
+class _Layout(NamedTuple):
+    """The roles' fixed places for one field and robot size (team frame, m), worked out once."""
+
+    size: float  # robot size
+    area_x: float  # front edge of the own goal area
+    area_y: float  # half its width
+    inside_x: float  # a field player with x and |y| below these is (nearly) in the area
+    inside_y: float
+    near_x: float  # ... and below these near it
+    near_y: float
+    edge_x: float  # field players' targets stay at x >= edge_x or |y| >= side_y
+    side_y: float
+    keeper_x: float  # the keeper's line
+    keeper_reach: float  # how far off centre the keeper stands at most
+    keepers_ball_x: float  # a ball within these of the goal area is the keeper's
+    keepers_ball_y: float
+    spacing: float  # the supporter keeps this far from the attacker's target
+    block_x: float  # the blocking supporter stays in front of this
+    support_x: float  # where the supporter waits for a pass
+    goal_x: float  # the opponents' goal line
+
+
+def _make_layout(field: Field, config: Config) -> _Layout:
+    """The layout of the roles on ``field`` for robots of ``config`` (team frame, m)."""
+    _, _, x1, y1 = field.goal_area_rect(-1)
+    size = config.robot.size_m
+    reach = size + KEEPER_BALL_MARGIN_M
+    return _Layout(
+        size=size,
+        area_x=x1,
+        area_y=y1,
+        inside_x=x1 + 0.75 * size,
+        inside_y=y1 + 0.75 * size,
+        near_x=x1 + 2.0 * size,
+        near_y=y1 + size,
+        edge_x=x1 + AREA_CLEARANCE * size,
+        side_y=y1 + AREA_CLEARANCE * size,
+        keeper_x=-field.half_length + KEEPER_LINE_OFFSET_M,
+        keeper_reach=field.goal_half_width - size / 2.0,
+        keepers_ball_x=x1 + reach,
+        keepers_ball_y=y1 + reach,
+        spacing=SUPPORT_SPACING * size,
+        block_x=x1 + 0.06,
+        support_x=min(SUPPORT_X_M, field.goal_area_rect(1)[0] - 0.08),
+        goal_x=field.half_length,
+    )
+
+
 class DefaultStrategy:
     """Keeper + attacker (earliest arrival) + supporter; see the module docstring."""
 
@@ -56,6 +106,7 @@ class DefaultStrategy:
             period_ticks=int(params.get("selection_period_ticks", 15)),
         )
         self.striking: set[str] = set()  # robots whose hit is in its strike phase
+        self._layout_of: tuple[Field, Config, _Layout] | None = None  # the last view's
 
     def _note_strike(self, robot_id: str, cmd: Command) -> None:
         if isinstance(cmd, PlanTo):
@@ -63,75 +114,84 @@ class DefaultStrategy:
         else:
             self.striking.discard(robot_id)
 
+    def _layout(self, view: TeamView) -> _Layout:
+        """The layout of the view's field and robots (one per match: kept while it is the same)."""
+        known = self._layout_of
+        if known is None or known[0] is not view.field or known[1] is not view.config:
+            known = self._layout_of = (
+                view.field,
+                view.config,
+                _make_layout(view.field, view.config),
+            )
+        return known[2]
+
     # --- roles ------------------------------------------------------------------------------
     def decide(self, view: TeamView) -> Mapping[str, Command]:
         if not view.own:
             return {}
+        layout = self._layout(view)
         keeper, field_players = view.own[0], view.own[1:]
-        out: dict[str, Command] = {keeper.id: self._keeper(view, keeper)}
+        out: dict[str, Command] = {keeper.id: self._keeper(view, layout, keeper)}
         if not field_players:
             return out
         attacker_id, intercept = self.selector.select(view, field_players)
-        attack: Command | None = None
-        for robot in sorted(field_players, key=lambda r: r.id != attacker_id):  # attacker first
-            if robot.id == attacker_id:
-                cmd = attack = self._attack(view, robot, intercept)
-            else:
-                cmd = self._support(view, robot, view.robot(attacker_id))
-                cmd = self._apart_from(cmd, attack, view.config.robot.size_m)
-            out[robot.id] = self._keep_out_of_own_area(view, robot, cmd)
+        attacker = next(r for r in field_players if r.id == attacker_id)
+        attack = self._attack(view, layout, attacker, intercept)
+        out[attacker_id] = self._keep_out_of_own_area(layout, attacker, attack)
+        for robot in field_players:
+            if robot is not attacker:
+                cmd = self._apart_from(self._support(view, layout, attacker), attack, layout)
+                out[robot.id] = self._keep_out_of_own_area(layout, robot, cmd)
         return out
 
     @staticmethod
-    def _apart_from(cmd: Command, attack: Command | None, size: float) -> Command:
+    def _apart_from(cmd: Command, attack: Command, layout: _Layout) -> Command:
         """The supporter's target moved upfield when it would share the attacker's spot: two
         team-mates pushing for one place near the own goal area shove one of them into it."""
         if not isinstance(cmd, GoToPose) or not isinstance(attack, GoToPose | PlanTo):
             return cmd
-        if math.hypot(cmd.x - attack.x, cmd.y - attack.y) >= SUPPORT_SPACING * size:
+        if math.hypot(cmd.x - attack.x, cmd.y - attack.y) >= layout.spacing:
             return cmd
-        return GoToPose(attack.x + SUPPORT_SPACING * size, cmd.y, cmd.theta, cmd.speed_mps)
+        return GoToPose(attack.x + layout.spacing, cmd.y, cmd.theta, cmd.speed_mps)
 
     @staticmethod
-    def _keep_out_of_own_area(view: TeamView, robot: RobotView, cmd: Command) -> Command:
+    def _keep_out_of_own_area(layout: _Layout, robot: RobotView, cmd: Command) -> Command:
         """Field players stay out of their own goal area: with the keeper in it, a second
         defender there is a penalty. A target inside the area (grown by a robot) is moved to
         its edge; a robot inside leaves it first; one near it and facing into it turns on the
         spot before it follows a Bezier path, which would leave along its heading and dip into
         the area (Fig. 8b's rotation, for the goal area)."""
-        _, _, x1, y1 = view.field.goal_area_rect(-1)
-        size = view.config.robot.size_m
-        edge, side = x1 + AREA_CLEARANCE * size, y1 + AREA_CLEARANCE * size
-        if robot.x < x1 + 0.75 * size and abs(robot.y) < y1 + 0.75 * size:  # (nearly) inside
-            if robot.x - x1 > abs(robot.y) - y1:  # nearer the front edge than the side
-                return GoToPose(edge, robot.y, None)
-            return GoToPose(robot.x, math.copysign(side, robot.y), None)
-        if isinstance(cmd, PlanTo | GoToPose) and cmd.x < edge and abs(cmd.y) < side:
-            if isinstance(cmd, GoToPose):
-                return GoToPose(edge, cmd.y, cmd.theta, cmd.speed_mps)
-            return GoToPose(edge, cmd.y, None)  # the keeper's ball: wait at the edge
+        x, y = robot.x, robot.y
+        if x < layout.inside_x and abs(y) < layout.inside_y:  # (nearly) inside
+            if x - layout.area_x > abs(y) - layout.area_y:  # nearer the front edge than the side
+                return GoToPose(layout.edge_x, y, None)
+            return GoToPose(x, math.copysign(layout.side_y, y), None)
+        if isinstance(cmd, GoToPose):
+            if cmd.x < layout.edge_x and abs(cmd.y) < layout.side_y:
+                return GoToPose(layout.edge_x, cmd.y, cmd.theta, cmd.speed_mps)
+            return cmd
         if not isinstance(cmd, PlanTo):
             return cmd
-        near = robot.x < x1 + 2.0 * size and abs(robot.y) < y1 + size
-        if near and math.cos(robot.theta) < -0.2:
-            # face the target, but never back towards the own goal (cos > 0: no dead lock)
-            dy = cmd.y - robot.y
-            heading = math.atan2(dy, max(cmd.x - robot.x, 0.5 * abs(dy), 0.05))
-            return GoToPose(robot.x, robot.y, heading)
+        if cmd.x < layout.edge_x and abs(cmd.y) < layout.side_y:
+            return GoToPose(layout.edge_x, cmd.y, None)  # the keeper's ball: wait at the edge
+        if x < layout.near_x and abs(y) < layout.near_y and math.cos(robot.theta) < -0.2:
+            # near the area and facing into it: face the target, but never back towards the
+            # own goal (cos > 0: no dead lock)
+            dy = cmd.y - y
+            heading = math.atan2(dy, max(cmd.x - x, 0.5 * abs(dy), 0.05))
+            return GoToPose(x, y, heading)
         return cmd
 
-    def _keeper(self, view: TeamView, keeper: RobotView) -> Command:
-        f, cfg = view.field, view.config
+    def _keeper(self, view: TeamView, layout: _Layout, keeper: RobotView) -> Command:
         bx, by, vx, vy = view.ball
-        x_line = -f.half_length + KEEPER_LINE_OFFSET_M
-        speed = math.hypot(vx, vy)
-        if f.in_goal_area(bx, by) == -1 and speed < KEEPER_CLEAR_SPEED_MPS:
+        x_line = layout.keeper_x
+        if math.hypot(vx, vy) < KEEPER_CLEAR_SPEED_MPS and view.field.in_goal_area(bx, by) == -1:
             cmd = actions.hit_command(
                 (bx, by),
                 actions.clear_aim(view, (bx, by)),
                 actions.CLEAR_SPEED_MPS,
-                cfg,
-                f,
+                view.config,
+                view.field,
                 keeper,
                 keeper.id in self.striking,
             )
@@ -139,32 +199,37 @@ class DefaultStrategy:
             return cmd
         # the ball's straight-line crossing of the keeper's line, or half its y when not coming
         y = by + vy * (x_line - bx) / vx if vx < -0.05 and bx > x_line else by * 0.5
-        reach = f.goal_half_width - cfg.robot.size_m / 2.0
+        reach = layout.keeper_reach
         y = min(max(y, -reach), reach)
         return GoToPose(x_line, y, math.pi / 2.0)
 
-    def _attack(self, view: TeamView, robot: RobotView, ball: tuple[float, float]) -> Command:
-        cfg, f = view.config, view.field
-        goal = (f.half_length, 0.0)
-        area = f.goal_area_rect(-1)
-        reach = cfg.robot.size_m + KEEPER_BALL_MARGIN_M
-        if ball[0] <= area[2] + reach and abs(ball[1]) <= area[3] + reach:
+    def _attack(
+        self, view: TeamView, layout: _Layout, robot: RobotView, ball: tuple[float, float]
+    ) -> Command:
+        bx, by = ball
+        if bx <= layout.keepers_ball_x and abs(by) <= layout.keepers_ball_y:
             # the keeper's ball: a second defender in the goal area is a penalty, so wait at
             # the edge of the area, facing out
-            y = min(max(ball[1], -area[3]), area[3])
-            return GoToPose(area[2] + cfg.robot.size_m, y, None)
-        if ball[0] < -0.25:  # clear
+            y = min(max(by, -layout.area_y), layout.area_y)
+            return GoToPose(layout.area_x + layout.size, y, None)
+        if bx < -0.25:  # clear
             aim, speed = actions.clear_aim(view, ball), actions.CLEAR_SPEED_MPS
         else:
             aim, clear = actions.shot_aim(view, ball, robot.id)
-            if clear and math.hypot(goal[0] - ball[0], goal[1] - ball[1]) < SHOOT_RANGE_M:
+            if clear and math.hypot(layout.goal_x - bx, 0.0 - by) < SHOOT_RANGE_M:
                 speed = self.shot_speed  # shoot at the open part of the goal
             elif (mate := self._pass_target(view, robot, ball)) is not None:  # pass
                 aim, speed = mate, actions.PASS_SPEED_MPS
             else:  # dribble towards the goal
                 speed = actions.DRIBBLE_SPEED_MPS
         cmd = actions.hit_command(
-            ball, aim, speed * self.aggression, cfg, f, robot, robot.id in self.striking
+            ball,
+            aim,
+            speed * self.aggression,
+            view.config,
+            view.field,
+            robot,
+            robot.id in self.striking,
         )
         self._note_strike(robot.id, cmd)
         return cmd
@@ -180,19 +245,18 @@ class DefaultStrategy:
                 return (mate.x + 0.1, mate.y)  # lead the receiver towards the goal
         return None
 
-    def _support(self, view: TeamView, robot: RobotView, attacker: RobotView) -> Command:
-        f = view.field
+    def _support(self, view: TeamView, layout: _Layout, attacker: RobotView) -> Command:
         bx, by = view.ball.x, view.ball.y
         if bx < 0.0:
-            gx = -f.half_length
+            gx = -layout.goal_x
             dx, dy = bx - gx, by
             d = math.hypot(dx, dy) or 1.0
             x = gx + BLOCK_DISTANCE_M * dx / d
             y = BLOCK_DISTANCE_M * dy / d
-            x = max(x, f.goal_area_rect(-1)[2] + 0.06)  # never a second defender in the area
+            x = max(x, layout.block_x)  # never a second defender in the area
             return GoToPose(x, y, math.atan2(by - y, bx - x))
         side = -1.0 if by >= 0.0 else 1.0
-        x = min(SUPPORT_X_M, f.goal_area_rect(1)[0] - 0.08)
+        x = layout.support_x
         y = side * SUPPORT_Y_M
         if math.hypot(attacker.x - x, attacker.y - y) < 0.15:
             y = -y

@@ -32,7 +32,7 @@ class ArrivalSelector:
         self, view: TeamView, candidates: tuple[RobotView, ...]
     ) -> tuple[str, tuple[float, float]]:
         """The attacker's id and the intercept point it should strike the ball at."""
-        ids = {r.id for r in candidates}
+        ids = [r.id for r in candidates]
         due = self._ticks % self.period_ticks == 0 or self.current not in ids
         self._ticks += 1
         if due or view.restart is not None:
@@ -92,7 +92,6 @@ def intercept(
     """Time (s) for ``robot`` to meet the moving ball, and where: fixed-point iterations of
     tau = travel_time(robot, ball(tau)), started from ``tau_guess`` (the last answer)."""
     tau = tau_guess
-    point = actions.predict_ball(view, 0.0)
     goal = (view.field.half_length, 0.0)
     d = actions.contact_offset(view.config)
     iterations = 1 if tau_guess > 0.0 else actions.INTERCEPT_ITERATIONS
