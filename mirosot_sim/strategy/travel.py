@@ -20,12 +20,7 @@ import numpy as np
 from mirosot_sim.config import Config, PlannerConfig
 from mirosot_sim.planning import Limits, cubic_control_points, paper_sides
 from mirosot_sim.planning.bezier import TINY, power_rows
-from mirosot_sim.planning.velocity import (
-    MIN_INTERVAL_M,
-    PassTables,
-    backward_min_pass,
-    forward_pass,
-)
+from mirosot_sim.planning.velocity import backward_min_pass, forward_pass, pass_tables
 from mirosot_sim.strategy.base import RobotView
 
 #: Samples along u for a travel-time estimate.
@@ -111,22 +106,8 @@ def profile_time(cp: np.ndarray, v0: float, vs: float, limits: Limits) -> tuple[
     np.maximum(den, TINY, out=den)
     kappa /= den  # Eq. (5)
 
-    # the constants of the passes (Eqs. 13, 14, 19), as pass_tables
-    g = np.abs(kappa)
-    g *= 1.0 / limits.ar_max
-    vmax2 = limits.vmax**2
-    cap2 = g * vmax2
-    np.maximum(cap2, 1.0, out=cap2)
-    np.divide(vmax2, cap2, out=cap2)
-    k = np.maximum(ds, MIN_INTERVAL_M)
-    k *= 2.0 * limits.at_max
-    q_lo = k * g[:-1]
-    q_lo *= q_lo
-    q_hi = k * g[1:]
-    q_hi *= q_hi
-    k *= k
-    caps = cap2.tolist()
-    tables = PassTables(caps, k.tolist(), q_lo.tolist(), q_hi.tolist(), (g[1:] >= g[:-1]).tolist())
+    tables = pass_tables(ds, kappa, limits)  # Eqs. (13, 14, 19)
+    caps = tables.cap2
     fwd = forward_pass(min(v0 * v0, caps[0]), tables)
     w, _ = backward_min_pass(min(vs * vs, caps[-1]), fwd, tables)
 
