@@ -54,7 +54,7 @@ class ExpectationTracker:
             k = snap.index(args["robot"]) if args["robot"] in snap.robot_ids else None
             if k is None:
                 continue
-            x, y, theta = snap.robot_pose[k]
+            x, y, theta = snap.robot_pose[k].tolist()  # floats: the results go to JSON
             d = math.hypot(x - args["x"], y - args["y"])
             if d < state["best"]:
                 state["best"], state["t"] = d, t
@@ -116,7 +116,7 @@ class ExpectationTracker:
             )
             if "heading_rad" in a and s["heading_err"] is not None:
                 lim = a.get("within_rad", math.radians(10.0))
-                ok = ok and s["heading_err"] <= lim
+                ok = ok and bool(s["heading_err"] <= lim)
                 detail += f", heading error {math.degrees(s['heading_err']):.1f} deg"
             return ok, detail
         if e.kind == "min_clearance":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -25,6 +26,18 @@ def test_shipped_scenarios_load(path: Path) -> None:
     scenario = load_scenario(path)
     assert scenario.match_duration_s > 0
     assert set(scenario.teams) == {"home", "away"}
+
+
+@pytest.mark.parametrize("path", sorted(SCENARIOS.glob("*.yaml")), ids=lambda p: p.stem)
+def test_shipped_scenarios_print_json(path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``run --json`` prints one JSON object for every shipped scenario: no numpy scalar
+    (a numpy bool from an expectation once broke it) reaches the encoder."""
+    code = main(["run", str(path), "--json", "--duration", "1.5"])
+    out = json.loads(capsys.readouterr().out)
+    assert code in (0, 1) and out["scenario"] == path.stem
+    assert out["sim_time_s"] == pytest.approx(1.5)
+    assert all(type(e["passed"]) is bool for e in out["expectations"])
+    assert len(out["expectations"]) == len(load_scenario(path).expectations)
 
 
 def test_paper_test_problem_values() -> None:
