@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from math import comb
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -44,7 +45,7 @@ TINY = 1e-300
 
 
 @lru_cache(maxsize=16)
-def _basis_matrices(n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+def basis_matrices(n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Matrices taking control points to the power-basis coefficients of B, B' and B'' (Eq. 4)."""
     m = np.zeros((n + 1, n + 1))
     for k in range(n + 1):
@@ -76,7 +77,7 @@ class BezierCurve:
         if cp.ndim != 2 or cp.shape[1] != 2 or cp.shape[0] < 2:
             raise ValueError(f"control points must be (n+1) x 2 with n >= 1, got {cp.shape}")
         cp.setflags(write=False)
-        m, m1, m2 = _basis_matrices(cp.shape[0] - 1)
+        m, m1, m2 = basis_matrices(cp.shape[0] - 1)
         object.__setattr__(self, "control_points", cp)
         object.__setattr__(self, "coefficients", (m @ cp).T)
         object.__setattr__(self, "d1_coefficients", (m1 @ cp).T)
@@ -329,6 +330,53 @@ def _with_clusters(
     return np.asarray(merged)
 
 
+class SampleGrid(NamedTuple):
+    """Parameters u (increasing, from 0 to 1) with the powers of u at them and at the interval
+    midpoints (Simpson's rule): what sampling any curve of one degree there needs, so that a
+    caller sampling many curves on one grid works it out once."""
+
+    u: FloatArray
+    powers: FloatArray  # (degree + 1) x (2n - 1): u^k at the samples, then at the midpoints
+
+
+def sample_grid(u: FloatArray, degree: int) -> SampleGrid:
+    """The :class:`SampleGrid` of the parameters ``u`` for curves of ``degree``."""
+    n = u.shape[0]
+    both = np.empty(2 * n - 1)
+    both[:n] = u
+    mid = both[n:]
+    np.add(u[1:], u[:-1], out=mid)
+    mid *= 0.5  # interval midpoints, for Simpson's rule
+    return SampleGrid(u, power_rows(both, degree))
+
+
+def arc_and_curvature(
+    d1_coefficients: FloatArray, d2_coefficients: FloatArray, grid: SampleGrid
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """|dB/du| (m) and κ (1/m, Eq. 5) at the grid's samples, the arc length of each interval
+    (m, Simpson's rule, Eq. 10) and dB/du (2 x N rows), from the power-basis coefficient rows
+    of dB/du and d²B/du² (``BezierCurve.d1_coefficients``, ``d2_coefficients``)."""
+    u, powers = grid
+    n = u.shape[0]
+    d1 = d1_coefficients @ powers[: d1_coefficients.shape[1]]
+    speed_all = np.hypot(d1[0], d1[1])
+    speed = speed_all[:n]
+    ds = speed_all[n:] * 4.0
+    ds += speed[:-1]
+    ds += speed[1:]
+    ds *= u[1:] - u[:-1]
+    ds *= 1.0 / 6.0  # Eq. (10), Simpson's rule on each interval
+    d1 = d1[:, :n]
+    d2 = d2_coefficients @ powers[: d2_coefficients.shape[1], :n]
+    cross = d1[0] * d2[1]
+    cross -= d1[1] * d2[0]
+    den = speed * speed
+    den *= speed
+    np.maximum(den, TINY, out=den)
+    cross /= den  # Eq. (5)
+    return speed, ds, cross, d1
+
+
 def sample_curve(
     curve: BezierCurve, n: int, adaptive: bool = True, u: FloatArray | None = None
 ) -> CurveSamples:
@@ -339,33 +387,12 @@ def sample_curve(
     if u is None:
         u = sample_parameters(curve, n, adaptive)
     n = u.shape[0]  # a few more than asked when (near-)cusps got their clusters
-    both = np.empty(2 * n - 1)
-    both[:n] = u
-    mid = both[n:]
-    np.add(u[1:], u[:-1], out=mid)
-    mid *= 0.5  # interval midpoints, for Simpson's rule
-    powers = power_rows(both, curve.degree)
-    d1c, d2c = curve.d1_coefficients, curve.d2_coefficients
-    d1 = d1c @ powers[: d1c.shape[1]]
-    speed_all = np.hypot(d1[0], d1[1])
-    speed = speed_all[:n]
-    ds = speed_all[n:] * 4.0
-    ds += speed[:-1]
-    ds += speed[1:]
-    ds *= u[1:] - u[:-1]
-    ds *= 1.0 / 6.0  # Eq. (10), Simpson's rule on each interval
+    grid = sample_grid(u, curve.degree)
+    speed, ds, kappa, d1 = arc_and_curvature(curve.d1_coefficients, curve.d2_coefficients, grid)
     s = np.empty(n)
     s[0] = 0.0
     np.cumsum(ds, out=s[1:])
-    d1 = d1[:, :n]
-    d2 = d2c @ powers[: d2c.shape[1], :n]
-    cross = d1[0] * d2[1]
-    cross -= d1[1] * d2[0]
-    den = speed * speed
-    den *= speed
-    np.maximum(den, TINY, out=den)
-    cross /= den  # Eq. (5)
-    return CurveSamples(curve=curve, u=u, speed_u=speed, s=s, ds=ds, kappa=cross, tangent=d1)
+    return CurveSamples(curve=curve, u=u, speed_u=speed, s=s, ds=ds, kappa=kappa, tangent=d1)
 
 
 def find_cusp(samples: CurveSamples) -> float | None:
