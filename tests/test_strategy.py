@@ -20,6 +20,8 @@ from mirosot_sim.planning import (
 from mirosot_sim.planning.plan import run_profile
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
+from mirosot_sim.strategy.commands import GoToPose
+from mirosot_sim.strategy.default import DefaultStrategy
 from mirosot_sim.strategy.selection import ArrivalSelector, earliest_arrival, intercept
 from mirosot_sim.strategy.travel import (
     ESTIMATE_SAMPLES,
@@ -191,3 +193,20 @@ def test_wall_directions_and_shot_aims_match_their_plain_definitions() -> None:
             scored.append(((1.0 if clear else 0.0) + abs(aim[1] - keeper.y), aim, clear))
         best = max(scored, key=lambda s: s[0])  # the first of equal scores, as shot_aim
         assert actions.shot_aim(v, ball, "home2") == (best[1], best[2])
+
+
+@pytest.mark.parametrize(("heading_deg", "speed"), [(180.0, 0.25), (90.0, None), (0.0, None)])
+def test_field_players_slow_down_only_when_running_at_their_own_area(
+    heading_deg: float, speed: float | None
+) -> None:
+    """The ball rests in the own goal area (the keeper's ball): the attacker waits at the
+    area's edge. Running at the area at 1 m/s it goes there at 0.25 m/s at most (at full speed
+    it overshot into the area: a penalty); running along it or away, it keeps its speed."""
+    keeper = robot("home1", -0.70, 0.0, math.pi / 2)
+    runner = robot("home2", -0.25, 0.10, math.radians(heading_deg), speed=1.0)
+    v = view((keeper, runner, robot("home3", 0.40, -0.30, 0.0)), (-0.68, 0.05))
+    cmd = DefaultStrategy("home", {}, np.random.default_rng(0)).decide(v)["home2"]
+    edge = FIELD.goal_area_rect(-1)[2] + 1.25 * CONFIG.robot.size_m  # AREA_CLEARANCE sizes
+    assert isinstance(cmd, GoToPose)
+    assert (cmd.x, cmd.y) == pytest.approx((edge, 0.05))
+    assert cmd.speed_mps == speed

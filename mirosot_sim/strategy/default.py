@@ -35,6 +35,13 @@ KEEPER_CLEAR_SPEED_MPS = 0.4
 KEEPER_BALL_MARGIN_M = 0.03
 #: Field players keep their targets this many robot sizes outside the own goal area.
 AREA_CLEARANCE = 1.25
+#: A field player moving towards its own goal faster than NEAR_AREA_APPROACH_MPS (m/s) goes
+#: to a target within NEAR_AREA_BAND_M (m) of that line at most NEAR_AREA_SPEED_MPS: one that
+#: arrives there at speed overshoots into the area, and a second defender there is a penalty
+#: (moving along the area or away from it, it keeps its speed: blocking needs it).
+NEAR_AREA_BAND_M = 0.12
+NEAR_AREA_SPEED_MPS = 0.25
+NEAR_AREA_APPROACH_MPS = 0.05
 #: The supporter's target keeps this many robot sizes from the attacker's.
 SUPPORT_SPACING = 2.5
 #: Supporter blocks this far from the own goal centre along the ball's line (m).
@@ -137,11 +144,11 @@ class DefaultStrategy:
         attacker_id, intercept = self.selector.select(view, field_players)
         attacker = next(r for r in field_players if r.id == attacker_id)
         attack = self._attack(view, layout, attacker, intercept)
-        out[attacker_id] = self._keep_out_of_own_area(layout, attacker, attack)
+        out[attacker_id] = self._clear_of_own_area(layout, attacker, attack)
         for robot in field_players:
             if robot is not attacker:
                 cmd = self._apart_from(self._support(view, layout, attacker), attack, layout)
-                out[robot.id] = self._keep_out_of_own_area(layout, robot, cmd)
+                out[robot.id] = self._clear_of_own_area(layout, robot, cmd)
         return out
 
     @staticmethod
@@ -153,6 +160,20 @@ class DefaultStrategy:
         if math.hypot(cmd.x - attack.x, cmd.y - attack.y) >= layout.spacing:
             return cmd
         return GoToPose(attack.x + layout.spacing, cmd.y, cmd.theta, cmd.speed_mps)
+
+    @classmethod
+    def _clear_of_own_area(cls, layout: _Layout, robot: RobotView, cmd: Command) -> Command:
+        """A field player's command kept out of its own goal area, and slow towards it."""
+        cmd = cls._keep_out_of_own_area(layout, robot, cmd)
+        if (
+            isinstance(cmd, GoToPose)
+            and robot.vx < -NEAR_AREA_APPROACH_MPS
+            and cmd.x < layout.edge_x + NEAR_AREA_BAND_M
+            and abs(cmd.y) < layout.side_y + NEAR_AREA_BAND_M
+        ):
+            speed = NEAR_AREA_SPEED_MPS if cmd.speed_mps is None else cmd.speed_mps
+            return GoToPose(cmd.x, cmd.y, cmd.theta, min(speed, NEAR_AREA_SPEED_MPS))
+        return cmd
 
     @staticmethod
     def _keep_out_of_own_area(layout: _Layout, robot: RobotView, cmd: Command) -> Command:
