@@ -163,6 +163,18 @@ class Field:
         cut = self.half_length + self.half_width - self.config.corner_leg_m
         return abs(x) + abs(y) <= cut - margin * math.sqrt(2.0)
 
+    def nearest_clear_point(self, x: float, y: float, margin: float) -> tuple[float, float]:
+        """(x, y) itself when ``clear_of_walls(x, y, margin)``, else the nearest point that is:
+        inside the rectangle moved in by ``margin``, then off the corner cut along its normal."""
+        hl, hw = self.half_length - margin, self.half_width - margin
+        cx, cy = min(max(x, -hl), hl), min(max(y, -hw), hw)
+        cut = self.half_length + self.half_width - self.config.corner_leg_m
+        excess = abs(cx) + abs(cy) - (cut - margin * math.sqrt(2.0))
+        if excess > 0.0:  # beyond the corner cut: back along its normal (-sx, -sy) / sqrt 2
+            cx -= math.copysign(0.5 * excess, cx)
+            cy -= math.copysign(0.5 * excess, cy)
+        return cx, cy
+
     def signed_distance(self, points: npt.ArrayLike) -> FloatArray:
         """Distance (m) of each point (N x 2) to the nearest wall face; negative outside."""
         p = np.atleast_2d(np.asarray(points, dtype=float))

@@ -77,3 +77,23 @@ def test_clear_of_walls_agrees_with_signed_distance(field: Field) -> None:
     quick = np.array([field.clear_of_walls(x, y, 0.05) for x, y in pts])
     assert np.all(d[quick] >= 0.05 - 1e-12)  # never says clear when it is not
     assert quick.sum() > 0.8 * (d >= 0.05).sum()  # and says so for most points that are
+
+
+def test_nearest_clear_point(field: Field) -> None:
+    """Points already clear stay; others land on the clear region's edge: margin from the wall
+    (end and side walls) or from the corner cut, and no further than they must."""
+    margin = 0.0375
+    assert field.nearest_clear_point(0.2, -0.1, margin) == (0.2, -0.1)
+    assert field.nearest_clear_point(0.9, 0.1, margin) == pytest.approx((0.75 - margin, 0.1))
+    assert field.nearest_clear_point(-0.3, -0.8, margin) == pytest.approx((-0.3, -0.65 + margin))
+    rng = np.random.default_rng(3)
+    pts = rng.uniform([-0.95, -0.85], [0.95, 0.85], size=(2000, 2))
+    for x, y in pts:
+        cx, cy = field.nearest_clear_point(float(x), float(y), margin)
+        assert field.signed_distance([(cx, cy)])[0] >= margin - 1e-9  # clear of every wall
+        if field.clear_of_walls(float(x), float(y), margin):
+            assert (cx, cy) == (x, y)
+    # a point beyond a corner cut comes back along the cut's normal, onto the cut moved in
+    cx, cy = field.nearest_clear_point(0.74, 0.64, margin)
+    assert cx - 0.74 == pytest.approx(cy - 0.64)
+    assert field.signed_distance([(cx, cy)])[0] == pytest.approx(margin, abs=1e-9)

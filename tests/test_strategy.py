@@ -210,3 +210,20 @@ def test_field_players_slow_down_only_when_running_at_their_own_area(
     assert isinstance(cmd, GoToPose)
     assert (cmd.x, cmd.y) == pytest.approx((edge, 0.05))
     assert cmd.speed_mps == speed
+
+
+def test_going_round_a_ball_in_a_corner_aims_at_reachable_points() -> None:
+    """The ball rests by the end wall near a corner (seen in a match: the attacker chased a
+    point of its orbit 11 cm beyond the side wall and stayed pinned in the corner until the
+    free ball). Every point it is sent to is clear of the walls by half a robot."""
+    ball = (0.724, 0.470)
+    half = CONFIG.robot.size_m / 2.0
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        r = robot("home3", *rng.uniform([0.3, 0.2], [0.7, 0.6]), rng.uniform(-3, 3))
+        if math.hypot(r.x - ball[0], r.y - ball[1]) < 0.06 or not FIELD.clear_of_walls(
+            r.x, r.y, half
+        ):
+            continue
+        cmd = actions.hit_command(ball, (0.77, 0.0), 1.5, CONFIG, FIELD, r)
+        assert FIELD.clear_of_walls(cmd.x, cmd.y, half - 1e-9), (r, cmd)

@@ -96,7 +96,12 @@ def hit_command(
     if robot is not None:
         detour = approach(robot, ball, theta2, d, config.robot.size_m, striking)
         if detour is not None:
-            return detour
+            if field is None:
+                return detour
+            # a point of the orbit or the run-up beyond the walls (a ball by a wall or in a
+            # corner) cannot be reached: the nearest one that can, or the robot stays pinned
+            tx, ty = field.nearest_clear_point(detour.x, detour.y, 0.5 * config.robot.size_m)
+            return GoToPose(tx, ty, detour.theta, detour.speed_mps)
     return PlanTo(
         ball[0] - d * math.cos(theta2),
         ball[1] - d * math.sin(theta2),
