@@ -21,7 +21,7 @@ from mirosot_sim.planning.plan import run_profile
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import GoToPose
-from mirosot_sim.strategy.default import DefaultStrategy
+from mirosot_sim.strategy.default import AREA_CLEARANCE, DefaultStrategy
 from mirosot_sim.strategy.selection import ArrivalSelector, earliest_arrival, intercept
 from mirosot_sim.strategy.travel import (
     ESTIMATE_SAMPLES,
@@ -206,7 +206,7 @@ def test_field_players_slow_down_only_when_running_at_their_own_area(
     runner = robot("home2", -0.25, 0.10, math.radians(heading_deg), speed=1.0)
     v = view((keeper, runner, robot("home3", 0.40, -0.30, 0.0)), (-0.68, 0.05))
     cmd = DefaultStrategy("home", {}, np.random.default_rng(0)).decide(v)["home2"]
-    edge = FIELD.goal_area_rect(-1)[2] + 1.25 * CONFIG.robot.size_m  # AREA_CLEARANCE sizes
+    edge = FIELD.goal_area_rect(-1)[2] + AREA_CLEARANCE * CONFIG.robot.size_m
     assert isinstance(cmd, GoToPose)
     assert (cmd.x, cmd.y) == pytest.approx((edge, 0.05))
     assert cmd.speed_mps == speed

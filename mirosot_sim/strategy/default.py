@@ -34,7 +34,7 @@ KEEPER_CLEAR_SPEED_MPS = 0.4
 #: Balls this close to the own goal area (m, beyond a robot's size) are left to the keeper.
 KEEPER_BALL_MARGIN_M = 0.03
 #: Field players keep their targets this many robot sizes outside the own goal area.
-AREA_CLEARANCE = 1.25
+AREA_CLEARANCE = 1.75
 #: A field player moving towards its own goal faster than NEAR_AREA_APPROACH_MPS (m/s) goes
 #: to a target within NEAR_AREA_BAND_M (m) of that line at most NEAR_AREA_SPEED_MPS: one that
 #: arrives there at speed overshoots into the area, and a second defender there is a penalty
