@@ -227,21 +227,3 @@ def test_going_round_a_ball_in_a_corner_aims_at_reachable_points() -> None:
             continue
         cmd = actions.hit_command(ball, (0.77, 0.0), 1.5, CONFIG, FIELD, r)
         assert FIELD.clear_of_walls(cmd.x, cmd.y, half - 1e-9), (r, cmd)
-
-
-def test_a_ball_by_the_wall_is_struck_where_the_robot_can_line_up() -> None:
-    """The ball 9 cm from the side wall near a corner, the aim the goal (seen in a match: the
-    contact point alone was reachable, the run-up behind it was not, and the attacker went to
-    and fro along the wall until the free ball). With the run-up required, both are clear."""
-    ball, d, size = (0.628, 0.559), actions.contact_offset(CONFIG), CONFIG.robot.size_m
-    need = 0.5 * size + 0.005
-    theta2 = math.atan2(0.0 - ball[1], 0.77 - ball[0])
-    only_contact = actions.reachable_direction(ball, theta2, d, size, FIELD)
-    back = d + actions.RUN_UP_M
-    behind = (ball[0] - back * math.cos(only_contact), ball[1] - back * math.sin(only_contact))
-    assert not FIELD.clear_of_walls(*behind, need)  # the old choice: no room to line up
-    lined_up = actions.reachable_direction(ball, theta2, d, size, FIELD, actions.RUN_UP_M)
-    for r in (d, back):
-        point = (ball[0] - r * math.cos(lined_up), ball[1] - r * math.sin(lined_up))
-        assert FIELD.clear_of_walls(*point, need)
-    assert abs(lined_up - theta2) <= math.radians(90.0)  # still towards their end

@@ -92,7 +92,7 @@ def hit_command(
     theta2 = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
     d = contact_offset(config)
     if field is not None:
-        theta2 = reachable_direction(ball, theta2, d, config.robot.size_m, field, RUN_UP_M)
+        theta2 = reachable_direction(ball, theta2, d, config.robot.size_m, field)
     if robot is not None:
         detour = approach(robot, ball, theta2, d, config.robot.size_m, striking)
         if detour is not None:
@@ -159,30 +159,22 @@ WALL_DIRECTION_STEPS = tuple(
 
 
 def reachable_direction(
-    ball: tuple[float, float],
-    theta2: float,
-    offset: float,
-    size: float,
-    field: Field,
-    run_up: float = 0.0,
+    ball: tuple[float, float], theta2: float, offset: float, size: float, field: Field
 ) -> float:
     """The hit direction nearest ``theta2`` whose contact point a robot can stand on (at least
-    half a robot inside the walls and corner cuts) and, with ``run_up`` (m), whose run-up point
-    that much further back too, so that the robot can line up behind the ball; failing that,
-    the nearest with a contact point only; ``theta2`` itself when none has."""
+    half a robot inside the walls and corner cuts); ``theta2`` itself when none is."""
     bx, by = ball
     need = 0.5 * size + 0.005
-    back = offset + run_up
-    fallback = None
+    # Field.clear_of_walls(x, y, need) for every direction tried, its bounds worked out once
+    hl, hw = field.half_length - need, field.half_width - need
+    cut = field.half_length + field.half_width - field.config.corner_leg_m
+    cut -= need * math.sqrt(2.0)
     for step in WALL_DIRECTION_STEPS:
         angle = theta2 + step
-        c, s = math.cos(angle), math.sin(angle)
-        if field.clear_of_walls(bx - offset * c, by - offset * s, need):
-            if run_up <= 0.0 or field.clear_of_walls(bx - back * c, by - back * s, need):
-                return angle
-            if fallback is None:
-                fallback = angle
-    return theta2 if fallback is None else fallback
+        x, y = abs(bx - offset * math.cos(angle)), abs(by - offset * math.sin(angle))
+        if x <= hl and y <= hw and x + y <= cut:
+            return angle
+    return theta2
 
 
 def predict_ball(view: TeamView, tau: float) -> tuple[float, float]:

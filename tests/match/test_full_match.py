@@ -65,10 +65,7 @@ def check(result: MatchResult, watch: Watch, duration_s: float) -> None:
             assert result.events[i + 1]["team"] == conceding
     half = 0.075 / 2
     assert watch.min_robot_m > half - 0.004  # every robot stays inside the walls
-    # the ball too: at a fast impact it may overlap a wall for a step before the contact
-    # exists (no continuous collision detection), by at most its speed times the physics
-    # step: 3 m/s / 240 Hz = 12.5 mm (6 mm seen: a robot at 1.45 m/s driving it into a corner)
-    assert watch.min_ball_m > 0.0427 / 2 - 3.0 / 240.0
+    assert watch.min_ball_m > 0.0427 / 2 - 0.004
     assert watch.finite
 
 
