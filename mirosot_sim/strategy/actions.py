@@ -87,7 +87,8 @@ def hit_command(
     aim: the robot's centre at contact must be inside the field by a half robot, or the robot
     would push the ball into the wall (it cannot get between them). With ``robot``, a robot
     that is not behind the ball first goes round it (:func:`approach`): a path from in front
-    of the ball to the contact point would run through the ball.
+    of the ball to the contact point would run through the ball. With both, the points of
+    that detour are kept where a robot can stand (``Field.nearest_clear_point``).
     """
     theta2 = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
     d = contact_offset(config)
