@@ -227,3 +227,33 @@ def test_going_round_a_ball_in_a_corner_aims_at_reachable_points() -> None:
             continue
         cmd = actions.hit_command(ball, (0.77, 0.0), 1.5, CONFIG, FIELD, r)
         assert FIELD.clear_of_walls(cmd.x, cmd.y, half - 1e-9), (r, cmd)
+
+
+def test_selection_skipping_robots_chooses_as_timing_every_robot() -> None:
+    """The selector does not time a robot whose earliest arrival already loses by the
+    hysteresis: over 300 situations its choice is the one from timing both robots."""
+    rng = np.random.default_rng(21)
+    skipped = 0
+    for _ in range(300):
+        a, b = (
+            robot(rid, *rng.uniform(-0.7, 0.7, 2), rng.uniform(-3, 3), rng.uniform(0, 1.2))
+            for rid in ("home2", "home3")
+        )
+        ball = (float(rng.uniform(-0.6, 0.6)), float(rng.uniform(-0.5, 0.5)))
+        v = TeamView(
+            0.0,
+            "home",
+            (robot("home1", -0.7, 0, 0), a, b),
+            (),
+            np.array(ball),
+            rng.uniform(-0.5, 0.5, 2),
+            FIELD,
+            CONFIG,
+        )
+        selector = ArrivalSelector(hysteresis_s=0.25, period_ticks=1)
+        selector.current = a.id
+        chosen, _ = selector.select(v, (a, b))
+        tau_a, tau_b = intercept(v, a)[0], intercept(v, b)[0]
+        assert chosen == (b.id if tau_b < tau_a - 0.25 else a.id)
+        skipped += b.id not in selector._tau
+    assert skipped > 30  # and the skip does happen

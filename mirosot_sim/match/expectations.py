@@ -16,8 +16,10 @@ import numpy as np
 from mirosot_sim.match.scenario import Expectation
 from mirosot_sim.physics.snapshot import Snapshot
 
-#: Defaults of optional arguments.
+#: Defaults of optional arguments (m).
 ARRIVE_WITHIN_M = 0.05
+#: A wheel slipping faster than this (m/s) skids: ``no_skid``'s default, and the match's
+#: skid-time metric.
 SKID_SLIP_MPS = 0.05
 
 

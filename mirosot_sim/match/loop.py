@@ -31,7 +31,7 @@ import numpy as np
 from mirosot_sim.field import Field
 from mirosot_sim.geometry import wrap_angle
 from mirosot_sim.match.events import Event, EventKind
-from mirosot_sim.match.expectations import ExpectationTracker
+from mirosot_sim.match.expectations import SKID_SLIP_MPS, ExpectationTracker
 from mirosot_sim.match.formations import Placement as RefereePlacement
 from mirosot_sim.match.formations import own_side
 from mirosot_sim.match.overlays import PathOverlay
@@ -49,8 +49,6 @@ from mirosot_sim.vision import Camera, Estimate, Estimator
 from mirosot_sim.vision.camera import frozen
 
 TEAMS = (HOME, AWAY)
-#: A wheel slipping faster than this counts as skidding for the skid-time metric (m/s).
-SKID_SLIP_MPS = 0.05
 
 
 class Observer(Protocol):
@@ -223,11 +221,12 @@ class Match:
         for c in self.timeline.due(t):
             self._script(c)
         estimate = self.estimator.update(self.camera.observe(self.snapshot))
-        commands = self._decide(estimate)
+        # the estimate's robot rows as floats, once: views, obstacles and pilots all read them
+        poses, velocities = estimate.robot_pose.tolist(), estimate.robot_velocity.tolist()
+        commands = self._decide(estimate, poses, velocities)
         pilots = self._pilot_list
         if self.config.planner.avoid_obstacles:
-            self._set_obstacles(estimate)
-        poses, velocities = estimate.robot_pose.tolist(), estimate.robot_velocity.tolist()
+            self._set_obstacles(poses, velocities)
         drives = []
         for pilot, pose, velocity in zip(pilots, poses, velocities, strict=True):
             pilot.set_command(commands.get(pilot.robot_id, pilot.command))  # rows: robot_ids order
@@ -247,9 +246,9 @@ class Match:
         self._observe(snap)
         return snap
 
-    def _set_obstacles(self, estimate: Estimate) -> None:
+    def _set_obstacles(self, poses: list[list[float]], velocities: list[list[float]]) -> None:
         """Every robot's obstacles: the others as estimated (pose and velocity, field frame)."""
-        scene = RobotScene(estimate.robot_pose, estimate.robot_velocity, self._robot_radius)
+        scene = RobotScene(poses, velocities, self._robot_radius)
         for k, pilot in enumerate(self._pilot_list):
             pilot.scene, pilot.scene_index = scene, k
 
@@ -271,9 +270,13 @@ class Match:
             if isinstance(command, HitBall):
                 self.world.last_touch = None  # the hit is done once this robot touches the ball
 
-    def _decide(self, estimate: Estimate) -> dict[str, Command]:
+    def _decide(
+        self, estimate: Estimate, poses: list[list[float]], velocities: list[list[float]]
+    ) -> dict[str, Command]:
+        """Both teams' commands, in the field frame; ``poses``, ``velocities``: the estimate's
+        robot rows as floats."""
         out: dict[str, Command] = {}
-        rows = self._view_rows(estimate)
+        rows = self._view_rows(estimate, poses, velocities)
         overrides = self.overrides
         for team in TEAMS:
             ids = self._team_ids[team]
@@ -307,11 +310,12 @@ class Match:
                 out[rid] = mirrored(cmd) if away else cmd
         return out
 
-    def _view_rows(self, est: Estimate) -> dict[str, _ViewRows]:
+    def _view_rows(
+        self, est: Estimate, poses: list[list[float]], velocities: list[list[float]]
+    ) -> dict[str, _ViewRows]:
         """The estimate's robots and ball in each frame, split by team (both teams read the
         same estimate; the away frame is the field rotated by pi about the centre, as in
         ``Estimate.for_team``)."""
-        poses, velocities = est.robot_pose.tolist(), est.robot_velocity.tolist()
         make = RobotView._make  # cheaper than calling the class
         # each team's robots as seen in the home frame and in the away frame
         seen: dict[bool, tuple[list[RobotView], list[RobotView]]] = {

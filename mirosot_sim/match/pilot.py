@@ -135,7 +135,12 @@ class RobotScene:
     """Every robot as an obstacle for the others at one tick (field frame; m, m/s), built on
     first use: on most ticks no pilot re-plans or re-checks a plan, and none needs it."""
 
-    def __init__(self, poses: np.ndarray, velocities: np.ndarray, radius_m: float) -> None:
+    def __init__(
+        self,
+        poses: Sequence[Sequence[float]],
+        velocities: Sequence[Sequence[float]],
+        radius_m: float,
+    ) -> None:
         self._poses, self._velocities, self._radius = poses, velocities, radius_m
         self._all: list[Obstacle] | None = None
 
@@ -145,9 +150,7 @@ class RobotScene:
             r = self._radius
             self._all = [
                 Obstacle(x, y, vx, vy, r)
-                for (x, y, _), (vx, vy, _) in zip(
-                    self._poses.tolist(), self._velocities.tolist(), strict=True
-                )
+                for (x, y, _), (vx, vy, _) in zip(self._poses, self._velocities, strict=True)
             ]
         return self._all[:index] + self._all[index + 1 :]
 

@@ -244,9 +244,7 @@ class Estimator:
         innovation = z - value
         seen: BoolArray | None = None  # per channel; None: all (the usual frame, no masking)
         if not (det.ball_seen and np.count_nonzero(det.robot_seen) == self._n):
-            seen_object = np.empty(self._m, dtype=bool)
-            seen_object[: self._n] = det.robot_seen
-            seen_object[self._n] = det.ball_seen
+            seen_object = self._seen_objects(det)
             unseen_frames = np.where(seen_object, 0, self._unseen_frames + 1)
             if np.count_nonzero(unseen_frames > self._max_coast_frames):
                 return False  # lost: the general path lets go of it
@@ -264,17 +262,29 @@ class Estimator:
         if seen is not None:
             k0 = np.where(seen, k0, 0.0)
             k1 = np.where(seen, k1, 0.0)
-        value += k0 * innovation
-        self._rate += k1 * innovation
-        self._p11 -= k1 * p01
-        p01 -= k0 * p01
-        p00 -= k0 * p00
+        self._apply_gains(k0, k1, innovation)
         wrap_angles(self._value_heading, out=self._value_heading)
         if seen is None:
             self._unseen_frames.fill(0)
         else:
             self._unseen_frames = unseen_frames
         return True
+
+    def _seen_objects(self, det: Detections) -> BoolArray:
+        """Per object (robots, then the ball): whether this frame saw it."""
+        seen_object = np.empty(self._m, dtype=bool)
+        seen_object[: self._n] = det.robot_seen
+        seen_object[self._n] = det.ball_seen
+        return seen_object
+
+    def _apply_gains(self, k0: FloatArray, k1: FloatArray, innovation: FloatArray) -> None:
+        """The Kalman correction with gains (k0, k1) per channel, in place (both paths)."""
+        p01 = self._p01
+        self._value += k0 * innovation
+        self._rate += k1 * innovation
+        self._p11 -= k1 * p01
+        p01 -= k0 * p01
+        self._p00 -= k0 * self._p00
 
     def _correct_general(self, det: Detections, z: FloatArray, dt: float) -> None:
         """Step 2 in every case: initialisation, manoeuvres, dropouts, coasting and loss."""
@@ -283,9 +293,7 @@ class Estimator:
         p00, p01, p11, r = self._p00, self._p01, self._p11, self._r
 
         # Innovations of the seen channels (unseen: NaN measurement, zero innovation).
-        seen_object = np.empty(m, dtype=bool)
-        seen_object[:n] = det.robot_seen
-        seen_object[n] = det.ball_seen
+        seen_object = self._seen_objects(det)
         seen = seen_object[self._object_of_channel]
         innovation = np.where(seen, z - value, 0.0)
         innovation[2 * m :] = wrap_angles(innovation[2 * m :])
@@ -316,13 +324,9 @@ class Estimator:
         # Kalman correction of the seen, tracked channels (gain zero elsewhere).
         correct = seen & ~init
         s = p00 + r
-        k0 = np.where(correct, p00 / s, 0.0)
-        k1 = np.where(correct, p01 / s, 0.0)
-        value += k0 * innovation
-        rate += k1 * innovation
-        p11 -= k1 * p01
-        p01 -= k0 * p01
-        p00 -= k0 * p00
+        self._apply_gains(
+            np.where(correct, p00 / s, 0.0), np.where(correct, p01 / s, 0.0), innovation
+        )
 
         # (Re)initialisation at the measurement.
         if init.any():
