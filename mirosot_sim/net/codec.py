@@ -19,7 +19,7 @@ from google.protobuf.message import DecodeError
 from google.protobuf.unknown_fields import UnknownFieldSet
 
 from mirosot_sim.config.schema import FieldConfig
-from mirosot_sim.net import messages
+from mirosot_sim.net import messages, vision_wire
 from mirosot_sim.net.colours import BLUE, YELLOW
 
 MAX_DATAGRAM_BYTES = 1024
@@ -189,11 +189,6 @@ def decode_placement(data: bytes) -> DecodedPlacement | Rejected:
     return DecodedPlacement(colour, tuple(robots), tuple(rejected))
 
 
-def _put_robots(repeated: Any, rows: Iterable[RobotRow]) -> None:
-    for number, x, y, theta, vx, vy, omega in rows:
-        repeated.add(robot_id=number, x=x, y=y, orientation=theta, vx=vx, vy=vy, vorientation=omega)
-
-
 def encode_environment(
     step: int,
     blue: Sequence[RobotRow],
@@ -204,19 +199,15 @@ def encode_environment(
     goals_yellow: int,
 ) -> bytes:
     """One vision datagram: robots by colour, the ball (x, y, vx, vy; None: not seen, the
-    field left out), the field's size and the score."""
-    env = messages.Environment(step=step, goals_blue=goals_blue, goals_yellow=goals_yellow)
-    frame = env.frame
-    if ball is not None:
-        x, y, vx, vy = ball
-        frame.ball.x, frame.ball.y, frame.ball.z = x, y, 0.0
-        frame.ball.vx, frame.ball.vy, frame.ball.vz = vx, vy, 0.0
-    _put_robots(frame.robots_blue, blue)
-    _put_robots(frame.robots_yellow, yellow)
-    env.field.width, env.field.length = field.width_m, field.length_m
-    env.field.goal_width, env.field.goal_depth = field.goal_width_m, field.goal_depth_m
-    data: bytes = env.SerializeToString()
-    assert len(data) < MAX_DATAGRAM_BYTES, len(data)  # 6 robots and a ball: about 600 bytes
+    field left out), the field's size and the score (:mod:`mirosot_sim.net.vision_wire`; the
+    server's :class:`~mirosot_sim.net.frames.FrameWriter` makes the same bytes per tick)."""
+    parts = [] if ball is None else [vision_wire.ball(*ball)]
+    for robots_tag, rows in ((vision_wire.ROBOTS_YELLOW, yellow), (vision_wire.ROBOTS_BLUE, blue)):
+        for number, *row in rows:
+            parts.append(vision_wire.robot(vision_wire.robot_head(robots_tag, number), *row))
+    field_part = vision_wire.field_part(field)
+    data = vision_wire.environment(step, parts, field_part, goals_blue, goals_yellow)
+    assert len(data) < MAX_DATAGRAM_BYTES, len(data)  # 6 robots and a ball: about 450 bytes
     return data
 
 

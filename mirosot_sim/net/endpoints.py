@@ -3,8 +3,9 @@
 Vision and referee commands are sent, wheel commands and placements received (see
 :mod:`mirosot_sim.net.sockets`). :meth:`Endpoints.wait` blocks until a datagram arrives or a
 wall-clock deadline passes (``select`` has microsecond resolution, unlike ``epoll``'s
-milliseconds: it matters for the pacing of frames); :meth:`Endpoints.drain` reads everything
-waiting, never blocking.
+milliseconds: it matters for the pacing of frames); a deadline already passed is one look, so a
+server running late still reads its input. :meth:`Endpoints.drain` reads everything waiting on
+the streams the wait found readable, never blocking.
 """
 
 from __future__ import annotations
@@ -55,6 +56,9 @@ class Endpoints:
         self._vision_target = (addresses.vision.host, addresses.vision.port)
         self._referee_target = (addresses.referee.host, addresses.referee.port)
         self._readable = [self._commands, self._placement]
+        self._streams = ((self._commands, COMMANDS), (self._placement, PLACEMENT))
+        # the streams the last wait found readable (at first: all)
+        self._ready: tuple[tuple[socket.socket, str], ...] = self._streams
         self.sent = {"vision": 0, "referee": 0}
 
     def send_vision(self, data: bytes) -> None:
@@ -71,17 +75,20 @@ class Endpoints:
         self.sent[what] += 1
 
     def wait(self, deadline: float) -> bool:
-        """Block until a datagram is waiting or ``time.perf_counter()`` reaches ``deadline``;
-        True when something can be read."""
-        timeout = deadline - time.perf_counter()
-        if timeout <= 0.0:
-            return False
+        """Block until a datagram is waiting or ``time.perf_counter()`` reaches ``deadline``
+        (one already passed: only look); True when something can be read."""
+        timeout = max(deadline - time.perf_counter(), 0.0)
         ready, _, _ = select.select(self._readable, [], [], timeout)
-        return bool(ready)
+        if not ready:
+            return False
+        self._ready = tuple((sock, stream) for sock, stream in self._streams if sock in ready)
+        return True
 
     def drain(self) -> Iterator[tuple[str, bytes]]:
-        """Every datagram waiting now, as (stream, bytes), commands first."""
-        for sock, stream in ((self._commands, COMMANDS), (self._placement, PLACEMENT)):
+        """Every datagram waiting now on the streams the last :meth:`wait` found readable (one
+        that came on another since waits for the next wait), as (stream, bytes), commands
+        first."""
+        for sock, stream in self._ready:
             for _ in range(MAX_DRAIN):
                 try:
                     data = sock.recv(RECEIVE_BUFFER_BYTES)

@@ -5,77 +5,95 @@ with the configured noise, latency and dropouts (an object not detected in the f
 out: a robot from its colour's list, the ball from the frame), velocities from the match's
 filtered estimate (a camera measures no velocity; the estimate is what the scenario teams use
 too). The truth (``--truth``): the exact state of the last physics step.
+
+A :class:`FrameWriter` serves one match: what never changes in it (each robot's colour, number
+and the bytes that start it, the field's size) is worked out once, and each tick costs one
+``struct.pack`` per robot (:mod:`mirosot_sim.net.vision_wire`).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from mirosot_sim.net.codec import RobotRow, encode_environment
+from mirosot_sim.net import vision_wire
+from mirosot_sim.net.codec import MAX_DATAGRAM_BYTES
 from mirosot_sim.net.colours import BLUE, Colours
-from mirosot_sim.physics.snapshot import Snapshot
-from mirosot_sim.teams import HOME, team_of
+from mirosot_sim.teams import AWAY, HOME, team_of
 
 if TYPE_CHECKING:
     from mirosot_sim.config.schema import FieldConfig
+    from mirosot_sim.physics.snapshot import Snapshot
     from mirosot_sim.vision import Estimate
     from mirosot_sim.vision.camera import Detections
 
-
-def truth_rows(snapshot: Snapshot) -> tuple[list[tuple[str, RobotRow]], tuple[float, ...]]:
-    """(robot id, row) of every robot and the ball's (x, y, vx, vy), exactly."""
-    rows = []
-    for rid, pose, velocity in zip(
-        snapshot.robot_ids,
-        snapshot.robot_pose.tolist(),
-        snapshot.robot_velocity.tolist(),
-        strict=True,
-    ):
-        rows.append((rid, (Colours.number(rid), *pose, *velocity)))
-    ball = (*snapshot.ball_position.tolist(), *snapshot.ball_velocity.tolist())
-    return rows, ball
+_isfinite = math.isfinite
 
 
-def camera_rows(
-    detections: Detections, estimate: Estimate
-) -> tuple[list[tuple[str, RobotRow]], tuple[float, ...] | None]:
-    """(robot id, row) of every robot the camera delivered, the ball's (x, y, vx, vy) or None
-    when it was not detected; velocities from ``estimate`` (field frame)."""
-    velocities = estimate.robot_velocity.tolist()
-    rows = []
-    for k, (rid, pose, seen) in enumerate(
-        zip(
-            detections.robot_ids,
-            detections.robot_pose.tolist(),
-            detections.robot_seen.tolist(),
-            strict=True,
-        )
-    ):
-        if seen and all(math.isfinite(v) for v in pose):
-            rows.append((rid, (Colours.number(rid), *pose, *velocities[k])))
-    ball = None
-    if detections.ball_seen:
-        ball = (*detections.ball_position.tolist(), *estimate.ball_velocity.tolist())
-    return rows, ball
+class FrameWriter:
+    """The ``Environment`` datagrams of one match's robots (``robot_ids``, the snapshot's order)
+    with ``colours`` on ``field``."""
 
+    def __init__(self, robot_ids: Sequence[str], colours: Colours, field: FieldConfig) -> None:
+        self.robot_ids = tuple(robot_ids)
+        blue = [colours.colour_of(team_of(rid)) == BLUE for rid in self.robot_ids]
+        self._heads = [
+            vision_wire.robot_head(
+                vision_wire.ROBOTS_BLUE if is_blue else vision_wire.ROBOTS_YELLOW,
+                Colours.number(rid),
+            )
+            for rid, is_blue in zip(self.robot_ids, blue, strict=True)
+        ]
+        self._blue = blue
+        self._field = vision_wire.field_part(field)
+        self._home_blue = colours.colour_of(HOME) == BLUE
 
-def environment(
-    step: int,
-    rows: list[tuple[str, RobotRow]],
-    ball: tuple[float, ...] | None,
-    score: dict[str, int],
-    colours: Colours,
-    field: FieldConfig,
-) -> bytes:
-    """The ``Environment`` datagram of these rows (robots split by colour)."""
-    blue: list[RobotRow] = []
-    yellow: list[RobotRow] = []
-    for rid, row in rows:
-        (blue if colours.colour_of(team_of(rid)) == BLUE else yellow).append(row)
-    home_blue = colours.colour_of(HOME) == BLUE
-    goals_blue, goals_yellow = (
-        (score["home"], score["away"]) if home_blue else (score["away"], score["home"])
-    )
-    ball4 = None if ball is None else (ball[0], ball[1], ball[2], ball[3])
-    return encode_environment(step, blue, yellow, ball4, field, goals_blue, goals_yellow)
+    def camera(
+        self, step: int, detections: Detections, estimate: Estimate, score: dict[str, int]
+    ) -> bytes:
+        """The frame of the camera's ``detections`` (robots and ball not detected left out),
+        velocities from ``estimate``."""
+        self._check(detections.robot_ids)
+        velocities = estimate.robot_velocity.tolist()
+        yellow: list[bytes] = []
+        blue: list[bytes] = []
+        robot, heads, is_blue = vision_wire.robot, self._heads, self._blue
+        poses = detections.robot_pose.tolist()
+        for k, seen in enumerate(detections.robot_seen.tolist()):
+            x, y, theta = poses[k]
+            if seen and _isfinite(x) and _isfinite(y) and _isfinite(theta):
+                vx, vy, omega = velocities[k]
+                (blue if is_blue[k] else yellow).append(robot(heads[k], x, y, theta, vx, vy, omega))
+        parts = yellow
+        if detections.ball_seen:
+            bx, by = detections.ball_position.tolist()
+            bvx, bvy = estimate.ball_velocity.tolist()
+            parts = [vision_wire.ball(bx, by, bvx, bvy), *yellow]
+        parts += blue
+        return self._environment(step, parts, score)
+
+    def truth(self, step: int, snapshot: Snapshot, score: dict[str, int]) -> bytes:
+        """The frame of the exact state in ``snapshot``: every robot and the ball."""
+        self._check(snapshot.robot_ids)
+        yellow: list[bytes] = []
+        blue: list[bytes] = []
+        robot, heads, is_blue = vision_wire.robot, self._heads, self._blue
+        velocities = snapshot.robot_velocity.tolist()
+        for k, (x, y, theta) in enumerate(snapshot.robot_pose.tolist()):
+            vx, vy, omega = velocities[k]
+            (blue if is_blue[k] else yellow).append(robot(heads[k], x, y, theta, vx, vy, omega))
+        bx, by = snapshot.ball_position.tolist()
+        bvx, bvy = snapshot.ball_velocity.tolist()
+        return self._environment(step, [vision_wire.ball(bx, by, bvx, bvy), *yellow, *blue], score)
+
+    def _check(self, robot_ids: tuple[str, ...]) -> None:
+        if robot_ids != self.robot_ids:  # the match's robots never change: our own invariant
+            raise AssertionError(f"frame of robots {robot_ids}, writer of {self.robot_ids}")
+
+    def _environment(self, step: int, parts: list[bytes], score: dict[str, int]) -> bytes:
+        home, away = score[HOME], score[AWAY]
+        blue, yellow = (home, away) if self._home_blue else (away, home)
+        data = vision_wire.environment(step, parts, self._field, blue, yellow)
+        assert len(data) < MAX_DATAGRAM_BYTES, len(data)  # 6 robots and a ball: about 450 bytes
+        return data

@@ -36,9 +36,9 @@ from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.formations import Placement
 from mirosot_sim.net import codec
 from mirosot_sim.net.codec import FOUL_OF_EVENT, QUADRANT_OF_QUARTER, Rejected
-from mirosot_sim.net.colours import Colours
+from mirosot_sim.net.colours import YELLOW, Colours
 from mirosot_sim.net.endpoints import COMMANDS, Endpoints
-from mirosot_sim.net.frames import camera_rows, environment, truth_rows
+from mirosot_sim.net.frames import FrameWriter
 from mirosot_sim.net.placement import placement_problems
 from mirosot_sim.net.rejections import Rejections
 from mirosot_sim.net.session import MatchSession
@@ -116,9 +116,21 @@ class Server:
         now = clock()
         self._last_heard = dict.fromkeys(options.remote, now)
         self._frame = b""
+        self._writer = FrameWriter(session.robot_ids, self.colours, config.field)
+        # (yellowteam, number) -> (team, robot id) of every robot of a remote team
+        self._remote_robots = {
+            (self.colours.colour_of(team_of(rid)) == YELLOW, Colours.number(rid)): (
+                team_of(rid),
+                rid,
+            )
+            for rid in session.robot_ids
+            if team_of(rid) in options.remote
+        }
         self._lateness_s: list[float] = []
         self._wall_s = 0.0
         self.stats = {"frames": 0, "frames_resent": 0, "referee_commands": 0, "rounds": 0}
+        self._tick_s = 0.0  # wall time in Match.step
+        self._waiting_s = 0.0  # wall time blocked waiting for datagrams (or a frame's due time)
 
     # --- the whole match ----------------------------------------------------------------------
     def run(self) -> ServeOutcome:
@@ -155,7 +167,7 @@ class Server:
         idle = self.options.idle_step_s
         while not self._all_ready():
             deadline = resend_at if idle is None else min(resend_at, start + idle)
-            if self.endpoints.wait(deadline):
+            if self._wait(deadline):
                 self._drain()
                 if self._all_ready():
                     break
@@ -181,8 +193,10 @@ class Server:
             self._round(send=False)
             k += 1
             due = start + k * period
-            while self.endpoints.wait(due):
+            ready = self._wait(due)  # looks once even when the tick ran past ``due``
+            while ready:
                 self._drain()
+                ready = self.clock() < due and self._wait(due)
             silent = self._silent(self.clock())
             if silent is not None:
                 return silent
@@ -190,6 +204,13 @@ class Server:
             self.endpoints.send_vision(self._frame)
             self.stats["frames"] += 1
         return None
+
+    def _wait(self, deadline: float) -> bool:
+        """:meth:`Endpoints.wait`, its time counted as waiting."""
+        t0 = self.clock()
+        ready = self.endpoints.wait(deadline)
+        self._waiting_s += self.clock() - t0
+        return ready
 
     def _all_ready(self) -> bool:
         return all(team in self._ready for team in self.options.remote)
@@ -218,7 +239,9 @@ class Server:
         if self._transition is None:
             commands, self._pending = self._pending, {}
         self._ready.clear()
+        t0 = self.clock()
         events = self.session.step(commands)
+        self._tick_s += self.clock() - t0
         self._referee_events(events)
         if send:
             self._publish()
@@ -233,11 +256,8 @@ class Server:
     def _frame_bytes(self) -> bytes:
         s = self.session
         if self.options.truth:
-            rows, ball = truth_rows(s.snapshot)
-            ball_row: tuple[float, ...] | None = ball
-        else:
-            rows, ball_row = camera_rows(s.detections, s.estimate)
-        return environment(s.ticks, rows, ball_row, s.score, self.colours, s.config.field)
+            return self._writer.truth(s.ticks, s.snapshot, s.score)
+        return self._writer.camera(s.ticks, s.detections, s.estimate, s.score)
 
     # --- input --------------------------------------------------------------------------------
     def _drain(self) -> None:
@@ -250,19 +270,25 @@ class Server:
     def _reject(self, r: Rejected) -> None:
         self.rejections.add(r.reason, r.detail)
 
+    def _team_robot(self, yellow: bool, number: int) -> tuple[str, str] | None:
+        """The team and id of a remote team's robot, or None (counted) for another colour's or
+        an unknown one."""
+        found = self._remote_robots.get((yellow, number))
+        if found is None:
+            team = self.colours.team_of_yellow(yellow)
+            if team not in self.options.remote:
+                self.rejections.add(codec.OTHER_COLOUR, f"robot {number} of {team}")
+            else:
+                colour = self.colours.colour_of(team)
+                self.rejections.add(codec.UNKNOWN_ROBOT, f"{colour} {number}")
+            return None
+        self._last_heard[found[0]] = self.clock()
+        return found
+
     def _robot(self, yellow: bool, number: int) -> str | None:
-        """The id of a remote team's robot, or None (counted) for another colour's or an
-        unknown one."""
-        team = self.colours.team_of_yellow(yellow)
-        if team not in self.options.remote:
-            self.rejections.add(codec.OTHER_COLOUR, f"robot {number} of {team}")
-            return None
-        rid = self.colours.robot_id(team, number)
-        if rid not in self.session.robot_ids:
-            self.rejections.add(codec.UNKNOWN_ROBOT, f"{self.colours.colour_of(team)} {number}")
-            return None
-        self._last_heard[team] = self.clock()
-        return rid
+        """The id of a remote team's robot, or None (counted): see :meth:`_team_robot`."""
+        found = self._team_robot(yellow, number)
+        return None if found is None else found[1]
 
     def _on_packet(self, data: bytes) -> None:
         decoded = codec.decode_packet(data)
@@ -273,12 +299,13 @@ class Server:
             self._reject(r)
         radius, top = self._wheel_radius, self._max_wheel_mps
         for c in decoded.commands:
-            rid = self._robot(c.yellow, c.number)
-            if rid is not None:  # within the wheels' limit: Match.step refuses more
+            found = self._team_robot(c.yellow, c.number)
+            if found is not None:  # within the wheels' limit: Match.step refuses more
+                team, rid = found
                 left = min(max(c.left_rad_s * radius, -top), top)
                 right = min(max(c.right_rad_s * radius, -top), top)
                 self._pending[rid] = WheelSpeeds(left, right)
-                self._ready.add(self.colours.team_of_yellow(c.yellow))
+                self._ready.add(team)
         if decoded.has_replacement:
             self._replacements.append(decoded)
 
@@ -416,6 +443,13 @@ class Server:
             "remote": {team: self.colours.colour_of(team) for team in self.options.remote},
             "lockstep": self.options.lockstep,
             "wall_time_s": round(self._wall_s, 4),  # from the first frame to the end
+            # where the wall time went: stepping the match, blocked waiting, the rest (frames,
+            # datagrams in and out, referee commands)
+            "time_s": {
+                "tick": round(self._tick_s, 4),
+                "waiting": round(self._waiting_s, 4),
+                "network": round(max(self._wall_s - self._tick_s - self._waiting_s, 0.0), 4),
+            },
             **self.stats,
             "ignored": dict(self.rejections.counts),
             "ignored_total": self.rejections.total,
