@@ -5,6 +5,10 @@ Two figures, printed as one JSON object:
 1. lockstep: the default 3v3 scenario with home remote, driven by a minimal Python client in
    its own process (it reads each new frame, steers its three robots at the ball with wheel
    speeds, sends one command packet per frame); simulated seconds per wall second. Floor: 20x.
+   The milliseconds of a round split into the server's tick (``Match.step``), the server's
+   network work (the frame's bytes, sending, reading and decoding the commands, the referee)
+   and the wait for the client, of which the client's own work on a frame is a part (the rest:
+   loopback delivery and waking the two processes).
 2. real time (no lockstep) at the camera rate, 60 Hz: how late each frame goes out after its due
    time; the share within 2 ms. Floor: 95%.
 
@@ -17,7 +21,7 @@ import argparse
 import json
 import math
 import platform
-import select
+import signal
 import socket
 import subprocess
 import sys
@@ -103,7 +107,7 @@ def _lockstep(args: argparse.Namespace) -> dict[str, Any]:
         str(vision),
         str(args.commands),
     ]
-    with subprocess.Popen(command) as process:
+    with subprocess.Popen(command, stdout=subprocess.PIPE, text=True) as process:
         try:
             time.sleep(0.5)  # the client binds its port (a frame sent before is re-sent anyway)
             outcome = _serve(
@@ -111,14 +115,24 @@ def _lockstep(args: argparse.Namespace) -> dict[str, Any]:
             )
         finally:
             process.terminate()
-    result = outcome.result
-    wall = outcome.network["wall_time_s"]  # serving only: not the imports and the set-up
+            report, _ = process.communicate(timeout=10.0)
+    client_busy_s = json.loads(report.strip().splitlines()[-1])["busy_s"] if report else 0.0
+    result, network = outcome.result, outcome.network
+    wall = network["wall_time_s"]  # serving only: not the imports and the set-up
+    rounds = max(network["rounds"], 1)
+    spent = network["time_s"]
     return {
         "sim_time_s": round(result.sim_time_s, 3),
         "wall_time_s": round(wall, 3),
         "real_time_factor": round(result.sim_time_s / wall, 2),
-        "ms_per_round": round(1e3 * wall / max(outcome.network["rounds"], 1), 4),
-        "frames_resent": outcome.network["frames_resent"],
+        "ms_per_round": round(1e3 * wall / rounds, 4),
+        "ms_per_round_split": {
+            "server_tick": round(1e3 * spent["tick"] / rounds, 4),
+            "server_network": round(1e3 * spent["network"] / rounds, 4),
+            "wait_for_client": round(1e3 * spent["waiting"] / rounds, 4),
+            "of_which_client_work": round(1e3 * client_busy_s / rounds, 4),
+        },
+        "frames_resent": network["frames_resent"],
         "gave_up": outcome.gave_up,
         "score": result.score,
         "events": len(result.events),
@@ -143,34 +157,51 @@ def _real_time(args: argparse.Namespace) -> dict[str, Any]:
 
 def client(vision_port: int, commands_port: int) -> int:
     """The minimal remote team: every new frame, each blue robot turns towards the ball and
-    drives at it (wheel speeds in rad/s)."""
+    drives at it (wheel speeds in rad/s). Ended by SIGTERM, it prints the wall time it spent on
+    frames (from a frame's arrival to its answer sent) as JSON."""
     from mirosot_sim.net import messages
 
+    def stop(signum: int, frame: object) -> None:
+        raise SystemExit(0)
+
+    signal.signal(signal.SIGTERM, stop)
     vision = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     vision.bind(("127.0.0.1", vision_port))
+    vision.settimeout(1.0)  # a blocking read: one system call per frame
     out = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     target = ("127.0.0.1", commands_port)
-    last_step = -1
+    last_step, busy_s = -1, 0.0
     deadline = time.monotonic() + 600.0  # bounded: the bench ends it long before
-    while time.monotonic() < deadline:
-        if not select.select([vision], [], [], 1.0)[0]:
-            continue
-        env = messages.Environment.FromString(vision.recv(2048))
-        if env.step == last_step:
-            continue  # a re-sent frame: answered already
-        last_step = env.step
-        packet = messages.Packet()
-        ball = env.frame.ball
-        for robot in env.frame.robots_blue:
-            bearing = math.atan2(ball.y - robot.y, ball.x - robot.x) - robot.orientation
-            turn = math.atan2(math.sin(bearing), math.cos(bearing))
-            v, w = 0.6 * max(math.cos(turn), 0.0), 4.0 * turn  # m/s, rad/s
-            left, right = (v - 0.033 * w) / WHEEL_RADIUS_M, (v + 0.033 * w) / WHEEL_RADIUS_M
-            packet.cmd.robot_commands.add(
-                id=robot.robot_id, yellowteam=False, wheel_left=left, wheel_right=right
-            )
-        out.sendto(packet.SerializeToString(), target)
+    try:
+        while time.monotonic() < deadline:
+            try:
+                data = vision.recv(2048)
+            except TimeoutError:
+                continue
+            t0 = time.perf_counter()
+            env = messages.Environment.FromString(data)
+            if env.step != last_step:  # else a re-sent frame: answered already
+                last_step = env.step
+                out.sendto(_answer(messages.Packet(), env), target)
+            busy_s += time.perf_counter() - t0
+    finally:
+        print(json.dumps({"busy_s": busy_s}), flush=True)
     return 0
+
+
+def _answer(packet: Any, env: Any) -> bytes:
+    """The command packet of the minimal team for frame ``env``."""
+    ball = env.frame.ball
+    for robot in env.frame.robots_blue:
+        bearing = math.atan2(ball.y - robot.y, ball.x - robot.x) - robot.orientation
+        turn = math.atan2(math.sin(bearing), math.cos(bearing))
+        v, w = 0.6 * max(math.cos(turn), 0.0), 4.0 * turn  # m/s, rad/s
+        left, right = (v - 0.033 * w) / WHEEL_RADIUS_M, (v + 0.033 * w) / WHEEL_RADIUS_M
+        packet.cmd.robot_commands.add(
+            id=robot.robot_id, yellowteam=False, wheel_left=left, wheel_right=right
+        )
+    data: bytes = packet.SerializeToString()
+    return data
 
 
 if __name__ == "__main__":

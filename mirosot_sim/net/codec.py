@@ -146,28 +146,38 @@ def decode_packet(data: bytes) -> DecodedPacket | Rejected:
         return packet
     rejected: list[Rejected] = []
     commands = []
-    for c in packet.cmd.robot_commands:
-        if _finite(c.wheel_left, c.wheel_right):
-            commands.append(WheelCommand(c.yellowteam, c.id, c.wheel_left, c.wheel_right))
+    isfinite = math.isfinite
+    for c in packet.cmd.robot_commands:  # every frame: each field read once
+        left, right = c.wheel_left, c.wheel_right
+        if isfinite(left) and isfinite(right):
+            commands.append(WheelCommand(c.yellowteam, c.id, left, right))
         else:
             rejected.append(Rejected(NON_FINITE, f"wheel speeds of robot {c.id}"))
+    if not packet.HasField("replace"):
+        return DecodedPacket(tuple(commands), (), None, False, tuple(rejected))
+    robots, ball = _replacement(packet.replace, rejected)
+    return DecodedPacket(tuple(commands), robots, ball, True, tuple(rejected))
+
+
+def _replacement(
+    replace: Any, rejected: list[Rejected]
+) -> tuple[tuple[RobotPlace, ...], BallPlace | None]:
+    """The finite robot poses and ball of a ``Replacement`` (the others added to ``rejected``)."""
     robots = []
-    for r in packet.replace.robots:
+    for r in replace.robots:
         p = r.position
         if _finite(p.x, p.y, p.orientation):
             robots.append(RobotPlace(r.yellowteam, p.robot_id, p.x, p.y, p.orientation))
         else:
             rejected.append(Rejected(NON_FINITE, f"replacement of robot {p.robot_id}"))
     ball = None
-    if packet.replace.HasField("ball"):
-        b = packet.replace.ball
+    if replace.HasField("ball"):
+        b = replace.ball
         if _finite(b.x, b.y, b.vx, b.vy):
             ball = BallPlace(b.x, b.y, b.vx, b.vy)
         else:
             rejected.append(Rejected(NON_FINITE, "ball replacement"))
-    return DecodedPacket(
-        tuple(commands), tuple(robots), ball, packet.HasField("replace"), tuple(rejected)
-    )
+    return tuple(robots), ball
 
 
 def decode_placement(data: bytes) -> DecodedPlacement | Rejected:
