@@ -110,7 +110,8 @@ class Server:
             rules.kickoff or rules.free_ball or rules.goal_kick or rules.penalty_kick
         )
         self._pending: dict[str, Command] = {}
-        self._ready: set[str] = set()
+        self._ready: set[str] = set()  # the remote teams heard from since the last round
+        self._remote = frozenset(options.remote)
         self._replacements: list[codec.DecodedPacket] = []
         self._transition: _Transition | None = None
         now = clock()
@@ -197,12 +198,13 @@ class Server:
             while ready:
                 self._drain()
                 ready = self.clock() < due and self._wait(due)
-            silent = self._silent(self.clock())
+            now = self.clock()
+            self.endpoints.send_vision(self._frame)  # first: the bookkeeping can wait
+            self._lateness_s.append(now - due)
+            self.stats["frames"] += 1
+            silent = self._silent(now)
             if silent is not None:
                 return silent
-            self._lateness_s.append(self.clock() - due)
-            self.endpoints.send_vision(self._frame)
-            self.stats["frames"] += 1
         return None
 
     def _wait(self, deadline: float) -> bool:
@@ -213,7 +215,7 @@ class Server:
         return ready
 
     def _all_ready(self) -> bool:
-        return all(team in self._ready for team in self.options.remote)
+        return self._ready >= self._remote
 
     def _silent(self, now: float) -> str | None:
         for team in self.options.remote:

@@ -84,7 +84,7 @@ class MatchSession:
     def step(self, commands: Mapping[str, Command]) -> list[Event]:
         """One camera tick; the events it produced."""
         try:
-            step = self.match.step(dict(commands))
+            step = self.match.step(commands)
         except StrategyError:  # the match is over, with the error in its result
             self.done = True
             return []
