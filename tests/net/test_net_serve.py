@@ -41,7 +41,11 @@ def test_lockstep_frames_every_tick_and_wheels_move_robots_by_the_wheel_radius()
     assert speed == pytest.approx(omega * 0.026, rel=0.03)
     assert math.hypot(b.vx, b.vy) == pytest.approx(0.52, rel=0.03)
     assert played.outcome.result.sim_time_s == pytest.approx(1.0)
-    assert played.outcome.network["rounds"] == 60
+    network = played.outcome.network
+    assert network["rounds"] == 60
+    spent = network["time_s"]  # the wall time of serving, split three ways
+    assert spent["tick"] > 0.0 and spent["waiting"] > 0.0 and spent["network"] >= 0.0
+    assert sum(spent.values()) == pytest.approx(network["wall_time_s"], abs=1e-3)
 
 
 def test_referee_kickoff_then_game_on_and_a_legal_placement_is_applied() -> None:
