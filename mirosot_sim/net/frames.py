@@ -88,8 +88,8 @@ class FrameWriter:
         return self._environment(step, [vision_wire.ball(bx, by, bvx, bvy), *yellow, *blue], score)
 
     def _check(self, robot_ids: tuple[str, ...]) -> None:
-        if robot_ids != self.robot_ids:  # the match's robots never change: our own invariant
-            raise AssertionError(f"frame of robots {robot_ids}, writer of {self.robot_ids}")
+        # the match's robots never change: our own invariant
+        assert robot_ids == self.robot_ids, (robot_ids, self.robot_ids)
 
     def _environment(self, step: int, parts: list[bytes], score: dict[str, int]) -> bytes:
         home, away = score[HOME], score[AWAY]
