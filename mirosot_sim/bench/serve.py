@@ -8,7 +8,9 @@ Two figures, printed as one JSON object:
    The milliseconds of a round split into the server's tick (``Match.step``), the server's
    network work (the frame's bytes, sending, reading and decoding the commands, the referee)
    and the wait for the client, of which the client's own work on a frame is a part (the rest:
-   loopback delivery and waking the two processes).
+   loopback delivery and waking the two processes); and the processor time of the server's
+   tick and network work (on a busy machine the wall figures also hold the time the server
+   was ready to run while other processes, the client among them, had the processors).
 2. real time (no lockstep) at the camera rate, 60 Hz: how late each frame goes out after its due
    time; the share within 2 ms. Floor: 95%.
 
@@ -131,6 +133,9 @@ def _lockstep(args: argparse.Namespace) -> dict[str, Any]:
             "server_network": round(1e3 * spent["network"] / rounds, 4),
             "wait_for_client": round(1e3 * spent["waiting"] / rounds, 4),
             "of_which_client_work": round(1e3 * client_busy_s / rounds, 4),
+            # processor time: what the server's parts cost whatever else the machine runs
+            "server_tick_cpu": round(1e3 * network["cpu_s"]["tick"] / rounds, 4),
+            "server_network_cpu": round(1e3 * network["cpu_s"]["network"] / rounds, 4),
         },
         "frames_resent": network["frames_resent"],
         "gave_up": outcome.gave_up,

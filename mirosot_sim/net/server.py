@@ -93,12 +93,14 @@ class Server:
         endpoints: Endpoints,
         rejections: Rejections | None = None,
         clock: Callable[[], float] = time.perf_counter,
+        cpu_clock: Callable[[], float] = time.thread_time,
     ) -> None:
         self.session = session
         self.options = options
         self.endpoints = endpoints
         self.rejections = rejections or Rejections()
         self.clock = clock
+        self.cpu_clock = cpu_clock  # this thread's processor time: blind to other processes
         self.colours = options.colours
         config = session.config
         self._wheel_radius = config.robot.wheel_radius_m
@@ -131,6 +133,8 @@ class Server:
         self._wall_s = 0.0
         self.stats = {"frames": 0, "frames_resent": 0, "referee_commands": 0, "rounds": 0}
         self._tick_s = 0.0  # wall time in Match.step
+        self._tick_cpu_s = 0.0  # processor time in Match.step
+        self._cpu_s = 0.0  # processor time of serving
         self._waiting_s = 0.0  # wall time blocked waiting for datagrams (or a frame's due time)
 
     # --- the whole match ----------------------------------------------------------------------
@@ -138,7 +142,7 @@ class Server:
         """Serve until the match is over, a remote team gives up, or Ctrl-C."""
         gave_up: str | None = None
         interrupted = False
-        wall0 = self.clock()
+        wall0, cpu0 = self.clock(), self.cpu_clock()
         try:
             self._referee_events(self.session.initial_events())
             if self._transition is None:
@@ -148,6 +152,7 @@ class Server:
         except KeyboardInterrupt:
             interrupted = True
         self._wall_s = self.clock() - wall0
+        self._cpu_s = self.cpu_clock() - cpu0
         result = self.session.finish(error="interrupted" if interrupted else gave_up)
         self._send_referee("HALT", None)
         return ServeOutcome(result, self.network(), gave_up, interrupted)
@@ -241,9 +246,10 @@ class Server:
         if self._transition is None:
             commands, self._pending = self._pending, {}
         self._ready.clear()
-        t0 = self.clock()
+        t0, cpu0 = self.clock(), self.cpu_clock()
         events = self.session.step(commands)
         self._tick_s += self.clock() - t0
+        self._tick_cpu_s += self.cpu_clock() - cpu0
         self._referee_events(events)
         if send:
             self._publish()
@@ -451,6 +457,12 @@ class Server:
                 "tick": round(self._tick_s, 4),
                 "waiting": round(self._waiting_s, 4),
                 "network": round(max(self._wall_s - self._tick_s - self._waiting_s, 0.0), 4),
+            },
+            # the processor time of the same (waiting takes next to none): on a busy machine,
+            # wall time also counts the time the server was runnable but another process ran
+            "cpu_s": {
+                "tick": round(self._tick_cpu_s, 4),
+                "network": round(max(self._cpu_s - self._tick_cpu_s, 0.0), 4),
             },
             **self.stats,
             "ignored": dict(self.rejections.counts),

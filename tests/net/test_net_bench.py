@@ -22,6 +22,7 @@ def test_bench_serve_reports_lockstep_speed_and_publication_jitter(
     parts = split["server_tick"] + split["server_network"] + split["wait_for_client"]
     assert parts == pytest.approx(lockstep["ms_per_round"], rel=0.01, abs=0.01)
     assert split["server_tick"] > 0.0 and split["of_which_client_work"] > 0.0
+    assert 0.0 < split["server_tick_cpu"] <= split["server_tick"] + 0.1
     real_time = out["real_time"]
     assert real_time["frames"] == 30  # 0.5 s at 60 Hz
     assert 0.0 <= real_time["within_2ms_share"] <= 1.0

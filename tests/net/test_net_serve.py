@@ -46,6 +46,9 @@ def test_lockstep_frames_every_tick_and_wheels_move_robots_by_the_wheel_radius()
     spent = network["time_s"]  # the wall time of serving, split three ways
     assert spent["tick"] > 0.0 and spent["waiting"] > 0.0 and spent["network"] >= 0.0
     assert sum(spent.values()) == pytest.approx(network["wall_time_s"], abs=1e-3)
+    cpu = network["cpu_s"]  # processor time: never more than the wall time it was used in
+    assert 0.0 < cpu["tick"] <= spent["tick"] + 0.01 and cpu["network"] >= 0.0
+    assert cpu["tick"] + cpu["network"] <= network["wall_time_s"] + 0.01
 
 
 def test_referee_kickoff_then_game_on_and_a_legal_placement_is_applied() -> None:
