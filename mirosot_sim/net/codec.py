@@ -19,7 +19,7 @@ from google.protobuf.message import DecodeError
 from google.protobuf.unknown_fields import UnknownFieldSet
 
 from mirosot_sim.config.schema import FieldConfig
-from mirosot_sim.net import messages
+from mirosot_sim.net import messages, vision_wire
 from mirosot_sim.net.colours import BLUE, YELLOW
 
 MAX_DATAGRAM_BYTES = 1024
@@ -146,28 +146,38 @@ def decode_packet(data: bytes) -> DecodedPacket | Rejected:
         return packet
     rejected: list[Rejected] = []
     commands = []
-    for c in packet.cmd.robot_commands:
-        if _finite(c.wheel_left, c.wheel_right):
-            commands.append(WheelCommand(c.yellowteam, c.id, c.wheel_left, c.wheel_right))
+    isfinite = math.isfinite
+    for c in packet.cmd.robot_commands:  # every frame: each field read once
+        left, right = c.wheel_left, c.wheel_right
+        if isfinite(left) and isfinite(right):
+            commands.append(WheelCommand(c.yellowteam, c.id, left, right))
         else:
             rejected.append(Rejected(NON_FINITE, f"wheel speeds of robot {c.id}"))
+    if not packet.HasField("replace"):
+        return DecodedPacket(tuple(commands), (), None, False, tuple(rejected))
+    robots, ball = _replacement(packet.replace, rejected)
+    return DecodedPacket(tuple(commands), robots, ball, True, tuple(rejected))
+
+
+def _replacement(
+    replace: Any, rejected: list[Rejected]
+) -> tuple[tuple[RobotPlace, ...], BallPlace | None]:
+    """The finite robot poses and ball of a ``Replacement`` (the others added to ``rejected``)."""
     robots = []
-    for r in packet.replace.robots:
+    for r in replace.robots:
         p = r.position
         if _finite(p.x, p.y, p.orientation):
             robots.append(RobotPlace(r.yellowteam, p.robot_id, p.x, p.y, p.orientation))
         else:
             rejected.append(Rejected(NON_FINITE, f"replacement of robot {p.robot_id}"))
     ball = None
-    if packet.replace.HasField("ball"):
-        b = packet.replace.ball
+    if replace.HasField("ball"):
+        b = replace.ball
         if _finite(b.x, b.y, b.vx, b.vy):
             ball = BallPlace(b.x, b.y, b.vx, b.vy)
         else:
             rejected.append(Rejected(NON_FINITE, "ball replacement"))
-    return DecodedPacket(
-        tuple(commands), tuple(robots), ball, packet.HasField("replace"), tuple(rejected)
-    )
+    return tuple(robots), ball
 
 
 def decode_placement(data: bytes) -> DecodedPlacement | Rejected:
@@ -189,11 +199,6 @@ def decode_placement(data: bytes) -> DecodedPlacement | Rejected:
     return DecodedPlacement(colour, tuple(robots), tuple(rejected))
 
 
-def _put_robots(repeated: Any, rows: Iterable[RobotRow]) -> None:
-    for number, x, y, theta, vx, vy, omega in rows:
-        repeated.add(robot_id=number, x=x, y=y, orientation=theta, vx=vx, vy=vy, vorientation=omega)
-
-
 def encode_environment(
     step: int,
     blue: Sequence[RobotRow],
@@ -204,19 +209,15 @@ def encode_environment(
     goals_yellow: int,
 ) -> bytes:
     """One vision datagram: robots by colour, the ball (x, y, vx, vy; None: not seen, the
-    field left out), the field's size and the score."""
-    env = messages.Environment(step=step, goals_blue=goals_blue, goals_yellow=goals_yellow)
-    frame = env.frame
-    if ball is not None:
-        x, y, vx, vy = ball
-        frame.ball.x, frame.ball.y, frame.ball.z = x, y, 0.0
-        frame.ball.vx, frame.ball.vy, frame.ball.vz = vx, vy, 0.0
-    _put_robots(frame.robots_blue, blue)
-    _put_robots(frame.robots_yellow, yellow)
-    env.field.width, env.field.length = field.width_m, field.length_m
-    env.field.goal_width, env.field.goal_depth = field.goal_width_m, field.goal_depth_m
-    data: bytes = env.SerializeToString()
-    assert len(data) < MAX_DATAGRAM_BYTES, len(data)  # 6 robots and a ball: about 600 bytes
+    field left out), the field's size and the score (:mod:`mirosot_sim.net.vision_wire`; the
+    server's :class:`~mirosot_sim.net.frames.FrameWriter` makes the same bytes per tick)."""
+    parts = [] if ball is None else [vision_wire.ball(*ball)]
+    for robots_tag, rows in ((vision_wire.ROBOTS_YELLOW, yellow), (vision_wire.ROBOTS_BLUE, blue)):
+        for number, *row in rows:
+            parts.append(vision_wire.robot(vision_wire.robot_head(robots_tag, number), *row))
+    field_part = vision_wire.field_part(field)
+    data = vision_wire.environment(step, parts, field_part, goals_blue, goals_yellow)
+    assert len(data) < MAX_DATAGRAM_BYTES, len(data)  # 6 robots and a ball: about 450 bytes
     return data
 
 
