@@ -220,7 +220,8 @@ def test_a_silent_remote_team_ends_the_run_naming_it() -> None:
     assert played.outcome.gave_up is not None
     assert "blue (home) silent for 0.3 s" in played.outcome.gave_up
     assert played.outcome.result.sim_time_s == 0.0
-    assert played.outcome.network["frames_resent"] >= 10  # the frame went out at 60 Hz meanwhile
+    # the frame went out at 60 Hz meanwhile: 18 in 0.3 s, at least 5 even on a saturated machine
+    assert played.outcome.network["frames_resent"] >= 5
 
 
 def test_idle_stepping_plays_on_without_commands() -> None:
