@@ -117,20 +117,25 @@ class ActionCodec:
         """Commands from a vector of ``size`` entries (or of one block per robot of ``robots``,
         a subset in the same order)."""
         robots = self.robots if robots is None else robots
-        raw = np.asarray(action, dtype=np.float64).reshape(-1).tolist()
+        if action.__class__ is np.ndarray and action.dtype.char in "fd" and action.ndim == 1:
+            raw = action.tolist()  # the usual action: a float vector; its floats exactly
+        else:
+            raw = np.asarray(action, dtype=np.float64).reshape(-1).tolist()
         if len(raw) != self.block * len(robots):
             raise ValueError(
                 f"a {self.level} action has {self.block * len(robots)} entries, got {len(raw)}"
             )
         values = [-1.0 if v < -1.0 else 1.0 if v > 1.0 else v for v in raw]  # NaN: refused below
-        if any(v != v for v in values):
+        total = sum(values)  # NaN if any entry is NaN (the clipped entries are finite)
+        if total != total:
             raise ValueError(f"a {self.level} action has NaN entries")
         b = self.block
         out: dict[str, Command] = {}
         if self.level == "wheels":
             w = self.wheel_mps
-            for k, rid in enumerate(robots):
-                out[rid] = WheelSpeeds(values[b * k] * w, values[b * k + 1] * w)
+            it = iter(values)
+            for rid, left, right in zip(robots, it, it, strict=True):
+                out[rid] = WheelSpeeds(left * w, right * w)
         elif self.level == "velocity":
             w, turn = self.wheel_mps, TURN_RATE_SCALE_RAD_S
             for k, rid in enumerate(robots):

@@ -42,16 +42,28 @@ BALL_SPEED_SCALE_MPS = 5.0
 #: Entries of a robot block and of the ball block, for docs and tests.
 ROBOT_FIELDS = ("x", "y", "sin_theta", "cos_theta", "vx", "vy", "omega")
 BALL_FIELDS = ("x", "y", "vx", "vy")
+# The clip's bounds as 0-d float32 arrays: a ufunc takes them faster than Python floats.
+_ONE = np.array(1.0, dtype=np.float32)
+_MINUS_ONE = np.array(-1.0, dtype=np.float32)
 
 
 class FieldState:
-    """The state every observation is cut from, one flat float64 vector (field frame, unscaled):
-    the ball's x, y, vx, vy, then per robot (``robot_ids`` order) x, y, sin(theta), cos(theta),
-    vx, vy, omega. Filled in place each step: no allocation."""
+    """The state every observation is cut from, one flat float64 vector (field frame, unscaled),
+    in the order its sources give it, so that a fill is one copy: the ball's x, y, vx, vy; each
+    robot's x, y, theta (``robot_ids`` order); each robot's vx, vy, omega; each robot's
+    sin(theta); each robot's cos(theta). :func:`robot_entries` says where a robot's block is.
+    Filled in place each step: no allocation."""
 
     def __init__(self, n_robots: int) -> None:
-        self.vector = np.zeros(BALL_SIZE + ROBOT_SIZE * n_robots)
-        self._robots = self.vector[BALL_SIZE:].reshape(n_robots, ROBOT_SIZE)
+        n = n_robots
+        self.vector = v = np.zeros(BALL_SIZE + 8 * n)
+        self._copied = v[: BALL_SIZE + 6 * n]  # the ball, the poses, the velocities
+        self._heading = v[BALL_SIZE + 2 : BALL_SIZE + 3 * n : 3]
+        self._sin = v[BALL_SIZE + 6 * n : BALL_SIZE + 7 * n]
+        self._cos = v[BALL_SIZE + 7 * n :]
+        # the rotation by pi back to the field frame: all but headings and turn rates negated
+        self._rotation = np.full(v.shape, -1.0)
+        self._rotation[BALL_SIZE + 2 : BALL_SIZE + 6 * n : 3] = 1.0
 
     def fill(
         self,
@@ -62,16 +74,22 @@ class FieldState:
         rotated: bool = False,
     ) -> None:
         """From a snapshot's or an estimate's arrays; ``rotated``: they are in the away frame."""
-        v, robots = self.vector, self._robots
-        v[0:2] = ball_position
-        v[2:4] = ball_velocity
-        robots[:, 0:2] = robot_pose[:, 0:2]
-        np.sin(robot_pose[:, 2], out=robots[:, 2])
-        np.cos(robot_pose[:, 2], out=robots[:, 3])
-        robots[:, 4:7] = robot_velocity
+        np.concatenate(
+            (ball_position, ball_velocity, robot_pose, robot_velocity), axis=None, out=self._copied
+        )
+        np.sin(self._heading, out=self._sin)
+        np.cos(self._heading, out=self._cos)
         if rotated:  # back to the field frame: all but the turn rates change sign
-            v[0:4] *= -1.0
-            robots[:, 0:6] *= -1.0
+            self.vector *= self._rotation
+
+
+def robot_entries(n_robots: int, row: int) -> list[int]:
+    """Where robot ``row``'s block (x, y, sin, cos, vx, vy, omega) is in a :class:`FieldState`
+    of ``n_robots`` robots."""
+    pose = BALL_SIZE + 3 * row
+    velocity = BALL_SIZE + 3 * n_robots + 3 * row
+    trig = BALL_SIZE + 6 * n_robots + row
+    return [pose, pose + 1, trig, trig + n_robots, velocity, velocity + 1, velocity + 2]
 
 
 @dataclass(frozen=True)
@@ -93,11 +111,14 @@ class Layout:
         return int(self.scale_home.shape[0])
 
     def observe(self, state: FieldState, frame_is_home: bool) -> Float32Array:
-        """The observation: a fresh float32 vector."""
+        """The observation: a fresh float32 vector (the float64 products rounded, then clipped:
+        rounding keeps the order and +-1 exactly, so the same as clipping first)."""
         raw = state.vector.take(self.index)
         raw *= self.scale_home if frame_is_home else self.scale_away
-        np.clip(raw, -1.0, 1.0, out=raw)
-        return raw.astype(np.float32)
+        out = raw.astype(np.float32)
+        np.minimum(out, _ONE, out=out)
+        np.maximum(out, _MINUS_ONE, out=out)
+        return out
 
 
 def scales(config: Config) -> tuple[FloatArray, FloatArray]:
@@ -122,10 +143,11 @@ def layout(config: Config, robot_ids: Sequence[str], team: str, first: str | Non
         own = [k, *(i for i in own if i != k)]
     opponents = [i for i, rid in enumerate(robot_ids) if team_of(rid) != team]
     rows = np.array(own + opponents, dtype=np.intp)
-    index = np.concatenate(
-        [np.arange(BALL_SIZE)]
-        + [BALL_SIZE + ROBOT_SIZE * r + np.arange(ROBOT_SIZE) for r in rows.tolist()]
-    ).astype(np.intp)
+    n = len(robot_ids)
+    entries = list(range(BALL_SIZE))
+    for r in rows.tolist():
+        entries += robot_entries(n, r)
+    index = np.array(entries, dtype=np.intp)
     ball, rob = scales(config)
     home = np.concatenate((ball, np.tile(rob, len(rows))))
     sign = np.concatenate((-np.ones(BALL_SIZE), np.tile(np.array([-1.0] * 6 + [1.0]), len(rows))))

@@ -63,6 +63,7 @@ class TeamReward:
     ) -> None:
         self.team = team
         self.weights = dict(weights)
+        self._weighted = tuple(self.weights.items())
         self.rows = [i for i, rid in enumerate(robot_ids) if team_of(rid) == team]
         self.half_length = 0.5 * config.field.length_m
         w = config.robot.max_wheel_speed_mps
@@ -80,15 +81,14 @@ class TeamReward:
         self._nearest_m = self._nearest(snapshot)
 
     def begin_step(self) -> None:
-        for name in TERMS:
-            self.terms[name] = 0.0
+        self.terms = dict.fromkeys(TERMS, 0.0)  # every term zero, in one call
 
     def tick(
         self, snapshot: Snapshot, events: Iterable[Event], placed: bool, frame_is_home: bool
     ) -> None:
         """Add one tick: its snapshot, its events; ``placed``: the referee placed the robots."""
         terms = self.terms
-        for e in events:
+        for e in events:  # usually none
             kind = e.kind
             if kind == EventKind.GOAL:
                 terms["goal"] += 1.0 if e.team == self.team else -1.0
@@ -118,7 +118,10 @@ class TeamReward:
 
     def reward(self) -> float:
         terms = self.terms
-        return sum(w * terms[name] for name, w in self.weights.items())
+        if len(self._weighted) == 1:  # the usual case (the default: goals only)
+            name, w = self._weighted[0]
+            return 0.0 + w * terms[name]  # as the sum below: 0.0 + the one product
+        return sum(w * terms[name] for name, w in self._weighted)
 
     def _ball_to_goal(self, snapshot: Snapshot, frame_is_home: bool) -> float:
         x, y = snapshot.ball_position.tolist()

@@ -179,16 +179,18 @@ class Session:
         terminated = truncated = False
         for tick in range(opts.frame_skip):
             step = match.step(self._commands(commands if tick == 0 else None))
-            placed = any(e.kind in PLACEMENTS for e in step.events)
-            if step.events:
-                events.extend(step.events)
+            ticked = step.events
+            placed = goal = False
+            if ticked:  # usually none
+                placed = any(e.kind in PLACEMENTS for e in ticked)
+                goal = opts.end_on_goal and any(e.kind == EventKind.GOAL for e in ticked)
+                events.extend(ticked)
                 self._frames()
                 if placed:
                     for codec in self.codecs.values():
                         codec.reset(forget=False)
             for team, reward in self.rewards.items():
-                reward.tick(step.snapshot, step.events, placed, self.frame_is_home[team])
-            goal = opts.end_on_goal and any(e.kind == EventKind.GOAL for e in step.events)
+                reward.tick(step.snapshot, ticked, placed, self.frame_is_home[team])
             if step.done or goal:
                 terminated = True
                 break
@@ -241,12 +243,13 @@ class Session:
         kickoff, free_ball, goal_kick, penalty; None), simulated time; a team's reward terms."""
         match = self.match
         assert match is not None
+        events = self.last_events
         out: dict[str, Any] = {
             "score": match.referee.score,
-            "events": [e.to_dict() for e in self.last_events],
-            "restart": next(
-                (str(e.kind) for e in reversed(self.last_events) if e.kind in PLACEMENTS), None
-            ),
+            "events": [e.to_dict() for e in events] if events else [],
+            "restart": next((str(e.kind) for e in reversed(events) if e.kind in PLACEMENTS), None)
+            if events
+            else None,
             "t_s": match.world.time_s,
         }
         if team is not None and team in self.rewards:

@@ -355,7 +355,7 @@ class Match:
         observation)."""
         if team not in TEAMS:
             raise ValueError(f"team must be one of {TEAMS}, not {team!r}")
-        return self._view(self.estimate.t_s, self._rows()[self.frame_of(team)], team)
+        return self._view(self.estimate.t_s, self._rows_in(self.frame_of(team)), team)
 
     def result(self) -> MatchResult:
         """The match's result so far (at the end: its result); ``wall_time_s`` is the time
@@ -420,7 +420,7 @@ class Match:
         # the estimate's robot rows as floats, once: views, obstacles and pilots all read them
         self._poses: list[list[float]] = estimate.robot_pose.tolist()
         self._velocities: list[list[float]] = estimate.robot_velocity.tolist()
-        self._rows_of: dict[str, _ViewRows] | None = None  # its views' rows, built on first use
+        self._rows_of: dict[str, _ViewRows] = {}  # its views' rows by frame, built on first use
 
     def _script(self, c: ScriptCommand) -> None:
         if isinstance(c.action, BallAction):
@@ -440,15 +440,18 @@ class Match:
     def _decide(self) -> dict[str, Command]:
         """Both teams' commands from the estimate, in the field frame."""
         out: dict[str, Command] = {}
-        rows = self._rows()
         overrides = self.overrides
         for team in TEAMS:
             ids = self._team_ids[team]
             if not ids:
                 continue
             frame = self.frame_of(team)
-            view = self._view(self.estimate.t_s, rows[frame], team)
-            decided = self._orders_of(team, view)
+            view: TeamView | None = None  # an external team's is built only to aim a hit
+            if team in self.external_teams:
+                decided = dict(self._orders[team])
+            else:
+                view = self._view(self.estimate.t_s, self._rows_in(frame), team)
+                decided = self._decided(team, view)
             away = frame == AWAY
             for rid in ids:
                 if rid in overrides:  # script commands are in the field frame
@@ -458,15 +461,14 @@ class Match:
                     continue
                 cmd = decided[rid]
                 if isinstance(cmd, HitBall):
+                    if view is None:
+                        view = self._view(self.estimate.t_s, self._rows_in(frame), team)
                     cmd = self._strikers[rid].resolve(view, view.robot(rid), cmd)
                 out[rid] = mirrored(cmd) if away else cmd
         return out
 
-    def _orders_of(self, team: str, view: TeamView) -> dict[str, Command]:
-        """``team``'s commands this tick (own frame): its strategy's decision, or an external
-        team's standing orders."""
-        if team in self.external_teams:
-            return dict(self._orders[team])
+    def _decided(self, team: str, view: TeamView) -> dict[str, Command]:
+        """``team``'s strategy's commands this tick (own frame), checked."""
         decide = self.strategies[team].decide
         try:
             decided = self._budget.call(decide, view)
@@ -527,35 +529,45 @@ class Match:
                 self.world.forget_touch()
         return forced
 
-    def _rows(self) -> dict[str, _ViewRows]:
-        """The estimate's robots and ball in each frame, split by team (both teams read the
-        same estimate; the away frame is the field rotated by pi about the centre, as in
-        ``Estimate.for_team``); built once per estimate."""
-        rows = self._rows_of
-        if rows is not None:
-            return rows
+    def _rows_in(self, frame: str) -> _ViewRows:
+        """The estimate's robots and ball in ``frame`` (``home``: the field frame; ``away``: the
+        field rotated by pi about the centre, as in ``Estimate.for_team``), split by team (both
+        teams read the same estimate); built once per estimate and frame, on first use."""
+        rows = self._rows_of.get(frame)
+        if rows is None:
+            rows = self._rows_of[frame] = (
+                self._rows_in_home() if frame == HOME else self._rows_in_away()
+            )
+        return rows
+
+    def _rows_in_home(self) -> _ViewRows:
         make = RobotView._make  # cheaper than calling the class
-        # each team's robots as seen in the home frame and in the away frame
-        seen: dict[bool, tuple[list[RobotView], list[RobotView]]] = {
-            True: ([], []),
-            False: ([], []),
-        }
-        est = self.estimate
-        for rid, (x, y, theta), (vx, vy, omega), home in zip(
-            est.robot_ids, self._poses, self._velocities, self._is_home, strict=True
+        home: list[RobotView] = []
+        away: list[RobotView] = []
+        for rid, (x, y, theta), (vx, vy, omega), is_home in zip(
+            self.estimate.robot_ids, self._poses, self._velocities, self._is_home, strict=True
         ):
-            in_home_frame, in_away_frame = seen[home]
-            in_home_frame.append(make((rid, x, y, theta, vx, vy, omega)))
-            in_away_frame.append(make(mirrored_robot(rid, x, y, theta, vx, vy, omega)))
-        (home_h, home_a), (away_h, away_a) = seen[True], seen[False]
+            (home if is_home else away).append(make((rid, x, y, theta, vx, vy, omega)))
+        return _ViewRows(tuple(home), tuple(away), *self._ball_rows())
+
+    def _rows_in_away(self) -> _ViewRows:
+        make = RobotView._make
+        home: list[RobotView] = []
+        away: list[RobotView] = []
+        for rid, (x, y, theta), (vx, vy, omega), is_home in zip(
+            self.estimate.robot_ids, self._poses, self._velocities, self._is_home, strict=True
+        ):
+            mirrored_row = mirrored_robot(rid, x, y, theta, vx, vy, omega)
+            (home if is_home else away).append(make(mirrored_row))
+        return _ViewRows(tuple(home), tuple(away), *mirrored_ball(*self._ball_rows()))
+
+    def _ball_rows(self) -> tuple[np.ndarray, np.ndarray]:
+        """The estimate's ball position and velocity (field frame), read-only."""
+        est = self.estimate
         position, velocity = est.ball_position, est.ball_velocity  # read-only as a rule
         if position.flags.writeable or velocity.flags.writeable:
             position, velocity = frozen(position.copy()), frozen(velocity.copy())
-        rows = self._rows_of = {
-            HOME: _ViewRows(tuple(home_h), tuple(away_h), position, velocity),
-            AWAY: _ViewRows(tuple(home_a), tuple(away_a), *mirrored_ball(position, velocity)),
-        }
-        return rows
+        return position, velocity
 
     def _view(self, t_s: float, rows: _ViewRows, team: str) -> TeamView:
         score = self.referee.score
