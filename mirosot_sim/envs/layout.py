@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mirosot_sim.config import Config
+from mirosot_sim.physics.robot import clip_function
 from mirosot_sim.teams import team_of
 
 FloatArray = npt.NDArray[np.float64]
@@ -42,22 +43,27 @@ BALL_SPEED_SCALE_MPS = 5.0
 #: Entries of a robot block and of the ball block, for docs and tests.
 ROBOT_FIELDS = ("x", "y", "sin_theta", "cos_theta", "vx", "vy", "omega")
 BALL_FIELDS = ("x", "y", "vx", "vy")
-# The clip's bounds as 0-d float32 arrays: a ufunc takes them faster than Python floats.
+# The clip to [-1, 1] in one ufunc call, its bounds as 0-d float32 arrays (a ufunc takes them
+# faster than Python floats).
+_clip = clip_function()
 _ONE = np.array(1.0, dtype=np.float32)
 _MINUS_ONE = np.array(-1.0, dtype=np.float32)
 
 
 class FieldState:
     """The state every observation is cut from, one flat float64 vector (field frame, unscaled),
-    in the order its sources give it, so that a fill is one copy: the ball's x, y, vx, vy; each
-    robot's x, y, theta (``robot_ids`` order); each robot's vx, vy, omega; each robot's
+    in the order its sources give it, so that a fill is four plain copies: the ball's x, y, vx,
+    vy; each robot's x, y, theta (``robot_ids`` order); each robot's vx, vy, omega; each robot's
     sin(theta); each robot's cos(theta). :func:`robot_entries` says where a robot's block is.
     Filled in place each step: no allocation."""
 
     def __init__(self, n_robots: int) -> None:
         n = n_robots
         self.vector = v = np.zeros(BALL_SIZE + 8 * n)
-        self._copied = v[: BALL_SIZE + 6 * n]  # the ball, the poses, the velocities
+        # views of its parts: an assignment to each is a copy without a temporary
+        self._ball_position, self._ball_velocity = v[0:2], v[2:BALL_SIZE]
+        self._robot_pose = v[BALL_SIZE : BALL_SIZE + 3 * n].reshape(n, 3)
+        self._robot_velocity = v[BALL_SIZE + 3 * n : BALL_SIZE + 6 * n].reshape(n, 3)
         self._heading = v[BALL_SIZE + 2 : BALL_SIZE + 3 * n : 3]
         self._sin = v[BALL_SIZE + 6 * n : BALL_SIZE + 7 * n]
         self._cos = v[BALL_SIZE + 7 * n :]
@@ -74,9 +80,10 @@ class FieldState:
         rotated: bool = False,
     ) -> None:
         """From a snapshot's or an estimate's arrays; ``rotated``: they are in the away frame."""
-        np.concatenate(
-            (ball_position, ball_velocity, robot_pose, robot_velocity), axis=None, out=self._copied
-        )
+        self._ball_position[...] = ball_position
+        self._ball_velocity[...] = ball_velocity
+        self._robot_pose[...] = robot_pose
+        self._robot_velocity[...] = robot_velocity
         np.sin(self._heading, out=self._sin)
         np.cos(self._heading, out=self._cos)
         if rotated:  # back to the field frame: all but the turn rates change sign
@@ -116,8 +123,7 @@ class Layout:
         raw = state.vector.take(self.index)
         raw *= self.scale_home if frame_is_home else self.scale_away
         out = raw.astype(np.float32)
-        np.minimum(out, _ONE, out=out)
-        np.maximum(out, _MINUS_ONE, out=out)
+        _clip(out, _MINUS_ONE, _ONE, out=out)
         return out
 
 

@@ -41,7 +41,7 @@ import numpy as np
 
 from mirosot_sim.errors import quote
 from mirosot_sim.field import Field
-from mirosot_sim.geometry import mirrored_robot
+from mirosot_sim.geometry import TAU
 from mirosot_sim.match.budget import DecideBudget, DecideTimeout
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.expectations import SKID_SLIP_MPS, ExpectationTracker
@@ -184,6 +184,11 @@ class Match:
         self.field = Field(cfg.field)
         self.robot_ids = scenario.robot_ids
         self._is_home = [team_of(rid) == HOME for rid in self.robot_ids]
+        k = self._is_home.count(True)
+        #: how many robots are home's when they all come before the away robots (else None)
+        self._home_count = (
+            k if self._is_home == [True] * k + [False] * (len(self._is_home) - k) else None
+        )
         self._team_ids = {t: [r for r in self.robot_ids if team_of(r) == t] for t in TEAMS}
         self._own: dict[str, frozenset[str]] = {t: frozenset(i) for t, i in self._team_ids.items()}
         self._limits = CommandLimits.of(cfg)
@@ -392,11 +397,11 @@ class Match:
         # every robot as an obstacle for the others, from the estimate the teams decided from
         poses, velocities = self._poses, self._velocities
         scene = RobotScene(poses, velocities, self._robot_radius)
-        targets = []
+        targets: list[float] = []  # left, right of each robot, flat: the cheaper array to build
         for row, pilot in enumerate(self._pilot_list):  # rows: robot_ids order
             pilot.set_command(commands.get(pilot.robot_id, pilot.command))
-            targets.append(pilot.drive(t, poses[row], velocities[row], scene, row))
-        self.world.set_wheel_targets(np.array(targets, dtype=np.float64).reshape(len(targets), 2))
+            targets.extend(pilot.drive(t, poses[row], velocities[row], scene, row))
+        self.world.set_wheel_targets(np.array(targets, dtype=np.float64).reshape(-1, 2))
         goal_side = self.world.step_tick()
         self.restart = None
         snap = self.world.snapshot()
@@ -541,25 +546,37 @@ class Match:
         return rows
 
     def _rows_in_home(self) -> _ViewRows:
-        make = RobotView._make  # cheaper than calling the class
-        home: list[RobotView] = []
-        away: list[RobotView] = []
-        for rid, (x, y, theta), (vx, vy, omega), is_home in zip(
-            self.estimate.robot_ids, self._poses, self._velocities, self._is_home, strict=True
-        ):
-            (home if is_home else away).append(make((rid, x, y, theta, vx, vy, omega)))
-        return _ViewRows(tuple(home), tuple(away), *self._ball_rows())
+        new = tuple.__new__  # RobotView(...) without its Python-level constructor
+        robots = [
+            new(RobotView, (rid, *pose, *velocity))
+            for rid, pose, velocity in zip(
+                self.estimate.robot_ids, self._poses, self._velocities, strict=True
+            )
+        ]
+        return self._split(robots, *self._ball_rows())
 
     def _rows_in_away(self) -> _ViewRows:
-        make = RobotView._make
-        home: list[RobotView] = []
-        away: list[RobotView] = []
-        for rid, (x, y, theta), (vx, vy, omega), is_home in zip(
-            self.estimate.robot_ids, self._poses, self._velocities, self._is_home, strict=True
-        ):
-            mirrored_row = mirrored_robot(rid, x, y, theta, vx, vy, omega)
-            (home if is_home else away).append(make(mirrored_row))
-        return _ViewRows(tuple(home), tuple(away), *mirrored_ball(*self._ball_rows()))
+        new, pi, tau = tuple.__new__, math.pi, TAU
+        robots = [  # geometry.mirrored_robot, inlined (its heading: wrap_angle(theta + pi))
+            new(RobotView, (rid, -x, -y, (theta + pi + pi) % tau - pi, -vx, -vy, omega))
+            for rid, (x, y, theta), (vx, vy, omega) in zip(
+                self.estimate.robot_ids, self._poses, self._velocities, strict=True
+            )
+        ]
+        return self._split(robots, *mirrored_ball(*self._ball_rows()))
+
+    def _split(
+        self, robots: list[RobotView], ball_position: np.ndarray, ball_velocity: np.ndarray
+    ) -> _ViewRows:
+        """One frame's robots (``robot_ids`` order) split by team, with the ball."""
+        k = self._home_count
+        if k is not None:  # the home robots first, as usual: two slices
+            home, away = tuple(robots[:k]), tuple(robots[k:])
+        else:
+            is_home = self._is_home
+            home = tuple([r for r, h in zip(robots, is_home, strict=True) if h])
+            away = tuple([r for r, h in zip(robots, is_home, strict=True) if not h])
+        return _ViewRows(home, away, ball_position, ball_velocity)
 
     def _ball_rows(self) -> tuple[np.ndarray, np.ndarray]:
         """The estimate's ball position and velocity (field frame), read-only."""
