@@ -182,9 +182,13 @@ class MinClearance(ExpectationKind):
         if not pairs:
             return
         poses = snap.robot_pose.tolist()  # plain floats: a few pairs cost less than numpy
-        d2 = min(
-            (poses[a][0] - poses[b][0]) ** 2 + (poses[a][1] - poses[b][1]) ** 2 for a, b in pairs
-        )
+        d2 = math.inf
+        first = True
+        for a, b in pairs:  # min() of the squared distances, without a generator's frames
+            (xa, ya, _), (xb, yb, _) = poses[a], poses[b]
+            d = (xa - xb) ** 2 + (ya - yb) ** 2
+            if first or d < d2:  # as min(): the first, then only a smaller one (NaN kept first)
+                d2, first = d, False
         self.gap_m = min(self.gap_m, math.sqrt(d2) - self._size_m)
 
     def verdict(self, goals: Goals, score: dict[str, int]) -> tuple[bool, str]:

@@ -135,7 +135,7 @@ class Camera:
         n = len(snapshot.robot_ids)
         measured = self._rng.standard_normal(3 * n + 2)  # becomes the frame: poses row by row, ball
         uniform = self._rng.random(n + 1)
-        if self._noise_scale.shape != measured.shape:
+        if self._noise_scale.shape[0] != 3 * n + 2:
             self._noise_scale = self._noise_scale_for(n)
         measured *= self._noise_scale
         pose = measured[: 3 * n].reshape(n, 3)
@@ -145,30 +145,24 @@ class Camera:
         heading = pose[:, 2]
         wrap_angles(heading, out=heading)
         seen = uniform >= self._dropout_probability
+        ball_seen = True
         if np.count_nonzero(seen) <= n:  # something was dropped
             pose[~seen[:n]] = np.nan
             if not seen[n]:
                 ball[:] = np.nan
-        frozen(measured)
+                ball_seen = False
         frozen(seen)
-        self._buffer.append(
-            _Frame(
-                exposure_t_s=snapshot.t_s,
-                robot_pose=measured[: 3 * n].reshape(n, 3),  # read-only views of the frame
-                robot_seen=seen[:n],
-                ball_position=measured[3 * n :],
-                ball_seen=bool(seen[n]),
-            )
-        )
+        # the frame: read-only views of the one buffer (nothing else holds it)
+        self._buffer.append(_Frame(snapshot.t_s, frozen(pose), seen[:n], frozen(ball), ball_seen))
         due = self._buffer[0]  # latency_frames ticks old once the buffer is full, else the first
-        return Detections(
-            t_s=snapshot.t_s,
-            exposure_t_s=due.exposure_t_s,
-            robot_ids=snapshot.robot_ids,
-            robot_pose=due.robot_pose,
-            robot_seen=due.robot_seen,
-            ball_position=due.ball_position,
-            ball_seen=due.ball_seen,
+        return Detections(  # positional, in field order: cheaper than keywords
+            snapshot.t_s,
+            due.exposure_t_s,
+            snapshot.robot_ids,
+            due.robot_pose,
+            due.robot_seen,
+            due.ball_position,
+            due.ball_seen,
         )
 
     def _noise_scale_for(self, n: int) -> FloatArray:
