@@ -184,11 +184,6 @@ class Match:
         self.field = Field(cfg.field)
         self.robot_ids = scenario.robot_ids
         self._is_home = [team_of(rid) == HOME for rid in self.robot_ids]
-        k = self._is_home.count(True)
-        #: how many robots are home's when they all come before the away robots (else None)
-        self._home_count = (
-            k if self._is_home == [True] * k + [False] * (len(self._is_home) - k) else None
-        )
         self._team_ids = {t: [r for r in self.robot_ids if team_of(r) == t] for t in TEAMS}
         self._own: dict[str, frozenset[str]] = {t: frozenset(i) for t, i in self._team_ids.items()}
         self._limits = CommandLimits.of(cfg)
@@ -537,54 +532,43 @@ class Match:
     def _rows_in(self, frame: str) -> _ViewRows:
         """The estimate's robots and ball in ``frame`` (``home``: the field frame; ``away``: the
         field rotated by pi about the centre, as in ``Estimate.for_team``), split by team (both
-        teams read the same estimate); built once per estimate and frame, on first use."""
+        teams read the same estimate); built once per estimate, on first use: both frames at
+        once when both teams' strategies read a view, else only the frame asked for."""
         rows = self._rows_of.get(frame)
         if rows is None:
-            rows = self._rows_of[frame] = (
-                self._rows_in_home() if frame == HOME else self._rows_in_away()
-            )
+            self._rows_of.update(self._build_rows(TEAMS if not self.external_teams else (frame,)))
+            rows = self._rows_of[frame]
         return rows
 
-    def _rows_in_home(self) -> _ViewRows:
-        new = tuple.__new__  # RobotView(...) without its Python-level constructor
-        robots = [
-            new(RobotView, (rid, *pose, *velocity))
-            for rid, pose, velocity in zip(
-                self.estimate.robot_ids, self._poses, self._velocities, strict=True
-            )
-        ]
-        return self._split(robots, *self._ball_rows())
-
-    def _rows_in_away(self) -> _ViewRows:
-        new, pi, tau = tuple.__new__, math.pi, TAU
-        robots = [  # geometry.mirrored_robot, inlined (its heading: wrap_angle(theta + pi))
-            new(RobotView, (rid, -x, -y, (theta + pi + pi) % tau - pi, -vx, -vy, omega))
-            for rid, (x, y, theta), (vx, vy, omega) in zip(
-                self.estimate.robot_ids, self._poses, self._velocities, strict=True
-            )
-        ]
-        return self._split(robots, *mirrored_ball(*self._ball_rows()))
-
-    def _split(
-        self, robots: list[RobotView], ball_position: np.ndarray, ball_velocity: np.ndarray
-    ) -> _ViewRows:
-        """One frame's robots (``robot_ids`` order) split by team, with the ball."""
-        k = self._home_count
-        if k is not None:  # the home robots first, as usual: two slices
-            home, away = tuple(robots[:k]), tuple(robots[k:])
-        else:
-            is_home = self._is_home
-            home = tuple([r for r, h in zip(robots, is_home, strict=True) if h])
-            away = tuple([r for r, h in zip(robots, is_home, strict=True) if not h])
-        return _ViewRows(home, away, ball_position, ball_velocity)
-
-    def _ball_rows(self) -> tuple[np.ndarray, np.ndarray]:
-        """The estimate's ball position and velocity (field frame), read-only."""
+    def _build_rows(self, frames: tuple[str, ...]) -> dict[str, _ViewRows]:
+        """The rows of ``frames``, in one pass over the estimate's robots."""
+        new, pi, tau = tuple.__new__, math.pi, TAU  # RobotView(...) without its Python __new__
+        in_home, in_away = HOME in frames, AWAY in frames
+        home_h: list[RobotView] = []  # home robots in the home frame, ...
+        away_h: list[RobotView] = []
+        home_a: list[RobotView] = []
+        away_a: list[RobotView] = []
+        for rid, (x, y, theta), (vx, vy, omega), is_home in zip(
+            self.estimate.robot_ids, self._poses, self._velocities, self._is_home, strict=True
+        ):
+            if in_home:
+                (home_h if is_home else away_h).append(
+                    new(RobotView, (rid, x, y, theta, vx, vy, omega))
+                )
+            if in_away:  # geometry.mirrored_robot, inlined (the heading: wrap_angle(theta + pi))
+                (home_a if is_home else away_a).append(
+                    new(RobotView, (rid, -x, -y, (theta + pi + pi) % tau - pi, -vx, -vy, omega))
+                )
         est = self.estimate
         position, velocity = est.ball_position, est.ball_velocity  # read-only as a rule
         if position.flags.writeable or velocity.flags.writeable:
             position, velocity = frozen(position.copy()), frozen(velocity.copy())
-        return position, velocity
+        out: dict[str, _ViewRows] = {}
+        if in_home:
+            out[HOME] = _ViewRows(tuple(home_h), tuple(away_h), position, velocity)
+        if in_away:
+            out[AWAY] = _ViewRows(tuple(home_a), tuple(away_a), *mirrored_ball(position, velocity))
+        return out
 
     def _view(self, t_s: float, rows: _ViewRows, team: str) -> TeamView:
         score = self.referee.score

@@ -42,17 +42,20 @@ def test_an_external_hit_is_aimed_as_a_strategys() -> None:
     assert [round(e.t_s, 4) for e in goals] == [1.3167]  # tick 79
 
 
-def test_a_view_is_the_same_whichever_way_the_teams_are_split() -> None:
+def test_the_rows_of_one_frame_are_those_of_both_built_at_once() -> None:
     match = Match(STRIKE, seed=5)
     for _ in range(30):
         match.step()
-    assert match._home_count == 1  # home1 comes before away1
-    fast = {team: match.view(team) for team in ("home", "away")}
-    match._home_count = None  # the general split, by team of each row
-    match._rows_of = {}
-    slow = {team: match.view(team) for team in ("home", "away")}
-    for team in ("home", "away"):
-        assert fast[team].own == slow[team].own and len(fast[team].own) == 1
-        assert fast[team].opponents == slow[team].opponents
-        assert fast[team].ball == slow[team].ball
-    assert fast["away"].own[0].x == -fast["home"].opponents[0].x
+    both = match._build_rows(("home", "away"))
+    for frame in ("home", "away"):
+        alone = match._build_rows((frame,))
+        one, two = alone[frame], both[frame]
+        assert list(alone) == [frame] and (one.home, one.away) == (two.home, two.away)
+        assert one.ball_position.tolist() == two.ball_position.tolist()
+        assert one.ball_velocity.tolist() == two.ball_velocity.tolist()
+    home, away = both["home"], both["away"]
+    assert len(home.home) == len(home.away) == 1
+    assert away.home[0].x == -home.home[0].x and away.away[0].omega == home.away[0].omega
+    assert away.ball_position.tolist() == (-home.ball_position).tolist()
+    view = match.view("away")  # the strategy's view: its own robot, in its frame
+    assert view.own == away.away and view.opponents == away.home
