@@ -46,6 +46,8 @@ FIELDS = {
 #: The turn rate (rad/s) that a ``velocity`` turn entry of 1 asks for: two turns a second, about
 #: what the traction allows a robot at rest to reach in a fifth of a second.
 TURN_RATE_SCALE_RAD_S = 4.0 * math.pi
+#: The dtypes whose ``tolist`` gives the float64 values directly (numpy's own dtype objects).
+_FLOATS = (np.dtype(np.float32), np.dtype(np.float64))
 
 
 class VelocityShaper:
@@ -117,7 +119,7 @@ class ActionCodec:
         """Commands from a vector of ``size`` entries (or of one block per robot of ``robots``,
         a subset in the same order)."""
         robots = self.robots if robots is None else robots
-        if action.__class__ is np.ndarray and action.dtype.char in "fd" and action.ndim == 1:
+        if action.__class__ is np.ndarray and action.ndim == 1 and action.dtype in _FLOATS:
             raw = action.tolist()  # the usual action: a float vector; its floats exactly
         else:
             raw = np.asarray(action, dtype=np.float64).reshape(-1).tolist()

@@ -6,8 +6,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from mirosot_sim.config import default_config
+from mirosot_sim.envs.actions import ActionCodec
 from mirosot_sim.envs.layout import BALL_SIZE, ROBOT_SIZE, FieldState, labels, layout, robot_entries
 
 IDS = ("home1", "home2", "away1", "away2")
@@ -90,3 +92,27 @@ def test_robot_entries_point_at_each_robots_values() -> None:
     x, y, sin, cos, vx, vy, omega = (s.vector[i] for i in robot_entries(len(IDS), 1))
     assert (x, y, vx, vy, omega) == (-0.3, 0.4, 0.0, 0.0, -7.0)
     assert (sin, cos) == (math.sin(-2.0), math.cos(-2.0))
+
+
+def test_actions_of_any_float_form_decode_alike_and_nan_is_refused() -> None:
+    cfg = default_config()
+    codec = ActionCodec("wheels", cfg, ("home1", "home2"))
+    w = cfg.robot.max_wheel_speed_mps  # 2.5 m/s
+    given = [0.5, -2.0, 1.0, -0.25]
+    forms = (
+        np.array(given, dtype=np.float32),
+        np.array(given),
+        given,
+        np.array([given]),  # (1, 4): flattened
+        np.array(given, dtype=np.float16),
+    )
+    decoded = [codec.decode(f) for f in forms]
+    assert all(d == decoded[0] for d in decoded)
+    home1, home2 = decoded[0]["home1"], decoded[0]["home2"]
+    assert (home1.left_mps, home1.right_mps) == (0.5 * w, -w)  # -2 clipped to -1
+    assert (home2.left_mps, home2.right_mps) == (w, -0.25 * w)
+    for bad in (np.array([0.5, np.nan, 0.0, 0.0], dtype=np.float32), [0.0, 0.0, 0.0, math.nan]):
+        with pytest.raises(ValueError, match="NaN"):
+            codec.decode(bad)
+    with pytest.raises(ValueError, match="4 entries, got 3"):
+        codec.decode(np.zeros(3, dtype=np.float32))
