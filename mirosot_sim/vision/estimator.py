@@ -110,14 +110,6 @@ class Estimator:
         self._pose_index = np.stack([rows, m + rows, 2 * m + rows], axis=1)  # (N, 3) channels
         self._ball_index = np.array([n, m + n])
         self._object_of_channel = np.concatenate([np.arange(m), np.arange(m), rows])
-        # a frame as the camera gives it (poses row by row, then the ball) and where each
-        # channel's measurement is in it
-        self._frame = np.empty(3 * n + 2)
-        self._frame_pose = self._frame[: 3 * n].reshape(n, 3)
-        self._frame_ball = self._frame[3 * n :]
-        self._channel_of_frame = np.empty(c, dtype=np.intp)
-        self._channel_of_frame[self._pose_index] = np.arange(3 * n).reshape(n, 3)
-        self._channel_of_frame[self._ball_index] = [3 * n, 3 * n + 1]
 
         pos_var = max(config.position_noise_m, MIN_POSITION_NOISE_M) ** 2
         head_var = max(config.heading_noise_rad, MIN_HEADING_NOISE_RAD) ** 2
@@ -213,10 +205,9 @@ class Estimator:
         self._t_s = det.exposure_t_s
         if dt > 0.0:
             self._predict(dt)
-        # the measurements in channel order: the frame copied as it comes, then one gather
-        self._frame_pose[...] = det.robot_pose
-        self._frame_ball[...] = det.ball_position
-        z = self._frame.take(self._channel_of_frame)
+        z = np.empty(self._channels)
+        z[self._pose_index] = det.robot_pose
+        z[self._ball_index] = det.ball_position
         if not (self._all_tracked and self._correct_tracked(det, z)):
             self._correct_general(det, z, dt)
 
