@@ -41,7 +41,7 @@ import numpy as np
 
 from mirosot_sim.errors import quote
 from mirosot_sim.field import Field
-from mirosot_sim.geometry import mirrored_robot
+from mirosot_sim.geometry import TAU
 from mirosot_sim.match.budget import DecideBudget, DecideTimeout
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.expectations import SKID_SLIP_MPS, ExpectationTracker
@@ -355,7 +355,7 @@ class Match:
         observation)."""
         if team not in TEAMS:
             raise ValueError(f"team must be one of {TEAMS}, not {team!r}")
-        return self._view(self.estimate.t_s, self._rows()[self.frame_of(team)], team)
+        return self._view(self.estimate.t_s, self._rows_in(self.frame_of(team)), team)
 
     def result(self) -> MatchResult:
         """The match's result so far (at the end: its result); ``wall_time_s`` is the time
@@ -392,11 +392,11 @@ class Match:
         # every robot as an obstacle for the others, from the estimate the teams decided from
         poses, velocities = self._poses, self._velocities
         scene = RobotScene(poses, velocities, self._robot_radius)
-        targets = []
+        targets: list[float] = []  # left, right of each robot, flat: the cheaper array to build
         for row, pilot in enumerate(self._pilot_list):  # rows: robot_ids order
             pilot.set_command(commands.get(pilot.robot_id, pilot.command))
-            targets.append(pilot.drive(t, poses[row], velocities[row], scene, row))
-        self.world.set_wheel_targets(np.array(targets, dtype=np.float64).reshape(len(targets), 2))
+            targets.extend(pilot.drive(t, poses[row], velocities[row], scene, row))
+        self.world.set_wheel_targets(np.array(targets, dtype=np.float64).reshape(-1, 2))
         goal_side = self.world.step_tick()
         self.restart = None
         snap = self.world.snapshot()
@@ -420,7 +420,7 @@ class Match:
         # the estimate's robot rows as floats, once: views, obstacles and pilots all read them
         self._poses: list[list[float]] = estimate.robot_pose.tolist()
         self._velocities: list[list[float]] = estimate.robot_velocity.tolist()
-        self._rows_of: dict[str, _ViewRows] | None = None  # its views' rows, built on first use
+        self._rows_of: dict[str, _ViewRows] = {}  # its views' rows by frame, built on first use
 
     def _script(self, c: ScriptCommand) -> None:
         if isinstance(c.action, BallAction):
@@ -440,15 +440,18 @@ class Match:
     def _decide(self) -> dict[str, Command]:
         """Both teams' commands from the estimate, in the field frame."""
         out: dict[str, Command] = {}
-        rows = self._rows()
         overrides = self.overrides
         for team in TEAMS:
             ids = self._team_ids[team]
             if not ids:
                 continue
             frame = self.frame_of(team)
-            view = self._view(self.estimate.t_s, rows[frame], team)
-            decided = self._orders_of(team, view)
+            view: TeamView | None = None  # an external team's is built only to aim a hit
+            if team in self.external_teams:
+                decided = dict(self._orders[team])
+            else:
+                view = self._view(self.estimate.t_s, self._rows_in(frame), team)
+                decided = self._decided(team, view)
             away = frame == AWAY
             for rid in ids:
                 if rid in overrides:  # script commands are in the field frame
@@ -458,15 +461,14 @@ class Match:
                     continue
                 cmd = decided[rid]
                 if isinstance(cmd, HitBall):
+                    if view is None:
+                        view = self._view(self.estimate.t_s, self._rows_in(frame), team)
                     cmd = self._strikers[rid].resolve(view, view.robot(rid), cmd)
                 out[rid] = mirrored(cmd) if away else cmd
         return out
 
-    def _orders_of(self, team: str, view: TeamView) -> dict[str, Command]:
-        """``team``'s commands this tick (own frame): its strategy's decision, or an external
-        team's standing orders."""
-        if team in self.external_teams:
-            return dict(self._orders[team])
+    def _decided(self, team: str, view: TeamView) -> dict[str, Command]:
+        """``team``'s strategy's commands this tick (own frame), checked."""
         decide = self.strategies[team].decide
         try:
             decided = self._budget.call(decide, view)
@@ -527,35 +529,46 @@ class Match:
                 self.world.forget_touch()
         return forced
 
-    def _rows(self) -> dict[str, _ViewRows]:
-        """The estimate's robots and ball in each frame, split by team (both teams read the
-        same estimate; the away frame is the field rotated by pi about the centre, as in
-        ``Estimate.for_team``); built once per estimate."""
-        rows = self._rows_of
-        if rows is not None:
-            return rows
-        make = RobotView._make  # cheaper than calling the class
-        # each team's robots as seen in the home frame and in the away frame
-        seen: dict[bool, tuple[list[RobotView], list[RobotView]]] = {
-            True: ([], []),
-            False: ([], []),
-        }
-        est = self.estimate
-        for rid, (x, y, theta), (vx, vy, omega), home in zip(
-            est.robot_ids, self._poses, self._velocities, self._is_home, strict=True
+    def _rows_in(self, frame: str) -> _ViewRows:
+        """The estimate's robots and ball in ``frame`` (``home``: the field frame; ``away``: the
+        field rotated by pi about the centre, as in ``Estimate.for_team``), split by team (both
+        teams read the same estimate); built once per estimate, on first use: both frames at
+        once when both teams' strategies read a view, else only the frame asked for."""
+        rows = self._rows_of.get(frame)
+        if rows is None:
+            self._rows_of.update(self._build_rows(TEAMS if not self.external_teams else (frame,)))
+            rows = self._rows_of[frame]
+        return rows
+
+    def _build_rows(self, frames: tuple[str, ...]) -> dict[str, _ViewRows]:
+        """The rows of ``frames``, in one pass over the estimate's robots."""
+        new, pi, tau = tuple.__new__, math.pi, TAU  # RobotView(...) without its Python __new__
+        in_home, in_away = HOME in frames, AWAY in frames
+        home_h: list[RobotView] = []  # home robots in the home frame, ...
+        away_h: list[RobotView] = []
+        home_a: list[RobotView] = []
+        away_a: list[RobotView] = []
+        for rid, (x, y, theta), (vx, vy, omega), is_home in zip(
+            self.estimate.robot_ids, self._poses, self._velocities, self._is_home, strict=True
         ):
-            in_home_frame, in_away_frame = seen[home]
-            in_home_frame.append(make((rid, x, y, theta, vx, vy, omega)))
-            in_away_frame.append(make(mirrored_robot(rid, x, y, theta, vx, vy, omega)))
-        (home_h, home_a), (away_h, away_a) = seen[True], seen[False]
+            if in_home:
+                (home_h if is_home else away_h).append(
+                    new(RobotView, (rid, x, y, theta, vx, vy, omega))
+                )
+            if in_away:  # geometry.mirrored_robot, inlined (the heading: wrap_angle(theta + pi))
+                (home_a if is_home else away_a).append(
+                    new(RobotView, (rid, -x, -y, (theta + pi + pi) % tau - pi, -vx, -vy, omega))
+                )
+        est = self.estimate
         position, velocity = est.ball_position, est.ball_velocity  # read-only as a rule
         if position.flags.writeable or velocity.flags.writeable:
             position, velocity = frozen(position.copy()), frozen(velocity.copy())
-        rows = self._rows_of = {
-            HOME: _ViewRows(tuple(home_h), tuple(away_h), position, velocity),
-            AWAY: _ViewRows(tuple(home_a), tuple(away_a), *mirrored_ball(position, velocity)),
-        }
-        return rows
+        out: dict[str, _ViewRows] = {}
+        if in_home:
+            out[HOME] = _ViewRows(tuple(home_h), tuple(away_h), position, velocity)
+        if in_away:
+            out[AWAY] = _ViewRows(tuple(home_a), tuple(away_a), *mirrored_ball(position, velocity))
+        return out
 
     def _view(self, t_s: float, rows: _ViewRows, team: str) -> TeamView:
         score = self.referee.score
