@@ -3,7 +3,8 @@
 ``mirosot-sim bench env`` (or ``tools/bench_env.py``) steps ``MiroSot-v0`` with ``wheels``
 actions sampled from its action space, ``frame_skip`` 1 at the 60 Hz camera rate, from the
 kick-off of a full default-config match (vision, every rule; reset at each goal), for
-``--seconds`` simulated seconds per run, the best of ``--runs``:
+``--seconds`` simulated seconds per run, the best of ``--runs`` taken in turns (each figure,
+``pSim``'s included, once per round, so a drifting machine weighs on all alike):
 
 - against ``idle`` opponents and against the ``default`` team;
 - the headline ``steps_per_s`` draws each action from the action space inside the loop, as
@@ -119,8 +120,14 @@ def bare_steps_per_s(opponent: str, seconds: float, seed: int) -> float:
     return n / (time.perf_counter() - t0)
 
 
-def best(run: Callable[[], float], runs: int) -> float:
-    return max(run() for _ in range(runs))
+def best_interleaved(runs: int, measures: dict[str, Callable[[], float]]) -> dict[str, float]:
+    """The best of ``runs`` of each measure, taken in turns (round by round), so a machine whose
+    speed drifts during the benchmark (a shared one) weighs on every figure alike."""
+    out = dict.fromkeys(measures, 0.0)
+    for _ in range(runs):
+        for name, measure in measures.items():
+            out[name] = max(out[name], measure())
+    return out
 
 
 def psim_steps_per_s(python: str, seconds: float, runs: int) -> float:
@@ -138,10 +145,21 @@ def main(argv: list[str] | None = None) -> int:
     out: dict[str, Any] = {"benchmark": "env", "env": "MiroSot-v0", "action": "wheels"}
     out.update(frame_skip=1, camera_rate_hz=CAMERA_RATE_HZ, seconds_per_run=args.seconds)
     out["runs"] = args.runs
+    psim = args.psim_steps_per_s
+    measures: dict[str, Callable[[], float]] = {}
     for opponent in ("idle", "default"):
-        env_sps = best(partial(env_steps_per_s, opponent, args.seconds, args.seed), args.runs)
-        alone = best(partial(env_steps_per_s, opponent, args.seconds, args.seed, False), args.runs)
-        bare = best(partial(bare_steps_per_s, opponent, args.seconds, args.seed), args.runs)
+        measures[f"{opponent}:env"] = partial(env_steps_per_s, opponent, args.seconds, args.seed)
+        measures[f"{opponent}:alone"] = partial(
+            env_steps_per_s, opponent, args.seconds, args.seed, False
+        )
+        measures[f"{opponent}:bare"] = partial(bare_steps_per_s, opponent, args.seconds, args.seed)
+    if psim is None and args.psim_python:  # pSim's runs in turn with ours
+        measures["psim"] = partial(psim_steps_per_s, args.psim_python, args.seconds, 1)
+    measured = best_interleaved(args.runs, measures)
+    psim = measured.get("psim", psim)
+    for opponent in ("idle", "default"):
+        env_sps, alone = measured[f"{opponent}:env"], measured[f"{opponent}:alone"]
+        bare = measured[f"{opponent}:bare"]
         overhead = bare / alone - 1.0  # the env's extra time per step over a bare tick
         out[opponent] = {
             "steps_per_s": round(env_sps, 1),
@@ -151,9 +169,6 @@ def main(argv: list[str] | None = None) -> int:
             "overhead": round(overhead, 4),
             "meets_overhead_ceiling": overhead <= MAX_OVERHEAD,
         }
-    psim = args.psim_steps_per_s
-    if psim is None and args.psim_python:
-        psim = psim_steps_per_s(args.psim_python, args.seconds, args.runs)
     if psim is not None:
         out["psim_steps_per_s"] = round(psim, 1)
         for opponent, floor in (("idle", FLOOR_VS_PSIM_IDLE), ("default", FLOOR_VS_PSIM_DEFAULT)):
