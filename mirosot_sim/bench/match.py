@@ -4,7 +4,11 @@ Prints one JSON object: simulated and wall seconds, the real-time factor and the
 figures. ``--stages`` plays the match a second time with every stage of the tick timed (vision,
 decision, pilots, drive, physics, snapshot, referee, observers) and adds the microseconds per
 tick of each: the timers cost a little, so the headline figure is always the untimed run.
-The floor: a full match at >= 50x real time on one core.
+The floor: a full match at >= 50x real time on one core. ``--strikers`` also plays the
+default team against the naive ``strikers`` team (``scenarios/vs_strikers.yaml``, same seed and
+duration) in the same run and reports its real-time factor and its ratio to the first match's:
+a team of the project's own commands must not cost much more than the default team (floor:
+``STRIKERS_FLOOR_RATIO``).
 """
 
 from __future__ import annotations
@@ -21,7 +25,9 @@ if TYPE_CHECKING:
     from mirosot_sim.match.loop import Match
 
 FLOOR_REAL_TIME_FACTOR = 50.0
+STRIKERS_FLOOR_RATIO = 0.8
 SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "kickoff_3v3.yaml"
+STRIKERS = SCENARIO.with_name("vs_strikers.yaml")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,6 +36,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--duration", type=float, default=None, help="simulated s (default: full)")
     parser.add_argument("--stages", action="store_true", help="also time each stage of the tick")
+    parser.add_argument(
+        "--strikers", action="store_true", help="also play default vs strikers, same run"
+    )
     args = parser.parse_args(argv)
 
     from mirosot_sim.match.loop import Match
@@ -56,6 +65,19 @@ def main(argv: list[str] | None = None) -> int:
         "meets_floor": result.sim_time_s / wall >= FLOOR_REAL_TIME_FACTOR,
         "python": platform.python_version(),
     }
+    if args.strikers:
+        versus = Match(load_scenario(STRIKERS), seed=args.seed, duration_s=result.sim_time_s)
+        t0 = time.perf_counter()
+        versus_result = versus.run()
+        versus_rtf = versus_result.sim_time_s / (time.perf_counter() - t0)
+        ratio = versus_rtf / (result.sim_time_s / wall)
+        out["strikers"] = {
+            "real_time_factor": round(versus_rtf, 2),
+            "ratio_to_first": round(ratio, 3),
+            "score": versus_result.score,
+            "floor_ratio": STRIKERS_FLOOR_RATIO,
+            "meets_floor": ratio >= STRIKERS_FLOOR_RATIO,
+        }
     if args.stages:
         timed_match = Match(scenario, seed=args.seed, duration_s=args.duration)
         out["stages_us_per_tick"] = stages(timed_match)

@@ -30,6 +30,8 @@ STRATEGIES: dict[str, str] = {
     "default": "mirosot_sim.strategy.default:DefaultStrategy",
     "idle": "mirosot_sim.strategy.simple:IdleStrategy",
     "scripted": "mirosot_sim.strategy.simple:ScriptedStrategy",
+    "strikers": "mirosot_sim.strategy.naive:StrikersStrategy",
+    "keeper_and_strikers": "mirosot_sim.strategy.naive:KeeperAndStrikersStrategy",
 }
 
 

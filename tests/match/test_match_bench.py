@@ -28,3 +28,10 @@ def test_bench_match_without_stages_has_no_breakdown(capsys: pytest.CaptureFixtu
     assert main(["--duration", "1"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert "stages_us_per_tick" not in out and out["metrics"]["ticks"] == 60
+
+
+def test_bench_match_plays_strikers_in_the_same_run(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["--duration", "1", "--strikers"]) == 0
+    out = json.loads(capsys.readouterr().out)["strikers"]
+    assert out["real_time_factor"] > 0.0 and out["floor_ratio"] == 0.8
+    assert isinstance(out["meets_floor"], bool) and set(out["score"]) == {"home", "away"}
