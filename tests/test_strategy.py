@@ -20,8 +20,14 @@ from mirosot_sim.planning import (
 from mirosot_sim.planning.plan import run_profile
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
-from mirosot_sim.strategy.commands import GoToPose, HitBall, PlanTo
-from mirosot_sim.strategy.default import AREA_CLEARANCE, DefaultStrategy
+from mirosot_sim.strategy.commands import GoToPose, HitBall, PlanTo, WheelSpeeds
+from mirosot_sim.strategy.default import (
+    AREA_CLEARANCE,
+    KEEPER_LINE_OFFSET_M,
+    STUCK_S,
+    WAIT_BESIDE_AREA,
+    DefaultStrategy,
+)
 from mirosot_sim.strategy.selection import ArrivalSelector, earliest_arrival, intercept
 from mirosot_sim.strategy.travel import (
     ESTIMATE_SAMPLES,
@@ -206,16 +212,20 @@ def test_wall_directions_and_shot_aims_match_their_plain_definitions() -> None:
 def test_field_players_slow_down_only_when_running_at_their_own_area(
     heading_deg: float, speed: float | None
 ) -> None:
-    """The ball rests in the own goal area (the keeper's ball): the attacker waits at the
-    area's edge. Running at the area at 1 m/s it goes there at 0.25 m/s at most (at full speed
-    it overshot into the area: a penalty); running along it or away, it keeps its speed."""
+    """The ball rests in the own goal area (the keeper's ball): the attacker waits beside the
+    area on the ball's side, out of the way of opponents driving at the ball (waiting in front
+    of the area, it was shoved in: a penalty). Running at the area at 1 m/s it goes there at
+    0.25 m/s at most (at full speed it overshot into the area); running along it or away, it
+    keeps its speed."""
     keeper = robot("home1", -0.70, 0.0, math.pi / 2)
     runner = robot("home2", -0.25, 0.10, math.radians(heading_deg), speed=1.0)
     v = view((keeper, runner, robot("home3", 0.40, -0.30, 0.0)), (-0.68, 0.05))
     cmd = DefaultStrategy("home", {}, np.random.default_rng(0)).decide(v)["home2"]
-    edge = FIELD.goal_area_rect(-1)[2] + AREA_CLEARANCE * CONFIG.robot.size_m
+    _, _, front, side = FIELD.goal_area_rect(-1)
+    beside = side + WAIT_BESIDE_AREA * CONFIG.robot.size_m  # 0.50 m: outside AREA_CLEARANCE
+    assert WAIT_BESIDE_AREA > AREA_CLEARANCE
     assert isinstance(cmd, GoToPose)
-    assert (cmd.x, cmd.y) == pytest.approx((edge, 0.05))
+    assert (cmd.x, cmd.y) == pytest.approx((front, beside))
     assert cmd.speed_mps == speed
 
 
@@ -363,3 +373,77 @@ def test_the_default_teams_params_are_read_strictly_also_from_code() -> None:
         DefaultStrategy("home", {"agression": 1.5}, rng)
     with pytest.raises(InputError, match=r"params.hysteresis_s: must be >= 0, got -1"):
         DefaultStrategy("home", {"hysteresis_s": -1}, rng)
+
+
+def test_the_keeper_clears_a_resting_ball_just_outside_its_area() -> None:
+    """4 cm in front of the own goal area the ball is the keeper's (the field players wait
+    beside the area): the keeper goes for it instead of staying on its line (seen against
+    strikers: nobody touched it for 10 s, a free ball)."""
+    keeper = robot("home1", -0.70, 0.0, math.pi / 2)
+    v = view(
+        (keeper, robot("home2", -0.30, 0.40, 0.0), robot("home3", 0.2, 0.0, 0.0)), (-0.56, 0.03)
+    )
+    cmd = DefaultStrategy("home", {}, np.random.default_rng(0)).decide(v)["home1"]
+    assert FIELD.in_goal_area(-0.56, 0.03) == 0
+    on_line = GoToPose(-FIELD.half_length + KEEPER_LINE_OFFSET_M, 0.015, math.pi / 2)
+    assert isinstance(cmd, GoToPose | PlanTo) and cmd != on_line
+    assert cmd.theta is not None and abs(cmd.theta) < 1.0  # lined up to clear it upfield
+
+
+def _still_ball_views(own: tuple[RobotView, ...], ball: tuple[float, float], times: list[float]):  # type: ignore[no-untyped-def]
+    return [dataclasses.replace(view(own, ball), t_s=t) for t in times]
+
+
+def test_a_ball_stuck_for_three_seconds_is_pushed_loose_from_behind() -> None:
+    """Seen against strikers: the ball 10 cm from the attacker, whose line-up point for a
+    clear lay in front of its own goal area (moved to the area's edge, where the supporter
+    stood): no robot moved for 10 s, a free ball. After STUCK_S (3 s) of a still ball the
+    field player nearest it drives into it from where it is, turning left towards it (the
+    ball is 54 deg to its left): the right wheel faster, both forward."""
+    own = (
+        robot("home1", -0.70, 0.16, math.pi / 2),
+        robot("home2", -0.42, 0.32, 0.0),
+        robot("home3", -0.50, 0.32, 0.0),
+    )
+    team = DefaultStrategy("home", {}, np.random.default_rng(0))
+    views = _still_ball_views(own, (-0.37, 0.39), [0.0, 1.0, 2.0, 2.95, 3.0])
+    orders = [team.decide(v) for v in views]
+    attacker = next(rid for rid, cmd in orders[-1].items() if isinstance(cmd, WheelSpeeds))
+    assert STUCK_S == 3.0 and attacker == "home2"
+    assert not any(isinstance(cmd, WheelSpeeds) for o in orders[:-1] for cmd in o.values())
+    push = orders[-1]["home2"]
+    assert isinstance(push, WheelSpeeds)
+    assert push.right_mps > push.left_mps > 0.0
+
+
+def test_a_ball_that_moves_is_not_stuck_and_a_restart_starts_the_count_again() -> None:
+    own = (
+        robot("home1", -0.70, 0.16, math.pi / 2),
+        robot("home2", -0.42, 0.32, 0.0),
+        robot("home3", -0.50, 0.32, 0.0),
+    )
+    team = DefaultStrategy("home", {}, np.random.default_rng(0))
+    for t in (0.0, 1.5):
+        team.decide(dataclasses.replace(view(own, (-0.37, 0.39)), t_s=t))
+    moved = dataclasses.replace(view(own, (-0.37, 0.39 + 0.06)), t_s=2.0)  # > 5 cm: moved
+    restart = dataclasses.replace(view(own, (-0.37, 0.45)), t_s=4.0, restart="free_ball")
+    for v in (moved, dataclasses.replace(view(own, (-0.37, 0.45)), t_s=3.5), restart):
+        assert not any(isinstance(c, WheelSpeeds) for c in team.decide(v).values())
+    later = dataclasses.replace(view(own, (-0.37, 0.45)), t_s=6.9)  # 2.9 s after the restart
+    assert not any(isinstance(c, WheelSpeeds) for c in team.decide(later).values())
+
+
+def test_a_stuck_ball_is_never_pushed_back_towards_the_own_goal() -> None:
+    """The attacker in front of a stuck ball in its own half (between it and the opponents'
+    goal) does not push it towards its own goal: it goes round it (no wheel push)."""
+    own = (
+        robot("home1", -0.70, 0.0, math.pi / 2),
+        robot("home2", -0.20, 0.0, math.pi),
+        robot("home3", 0.30, 0.30, 0.0),
+    )
+    team = DefaultStrategy("home", {}, np.random.default_rng(0))
+    for t in (0.0, 3.0):
+        orders = team.decide(dataclasses.replace(view(own, (-0.30, 0.0)), t_s=t))
+    cmd = orders["home2"]
+    assert not isinstance(cmd, WheelSpeeds)
+    assert isinstance(cmd, GoToPose)  # the orbit round the ball to its own-goal side

@@ -10,6 +10,10 @@ Roles each tick, in the team's own frame (own goal at -x):
   clears or dribbles;
 - supporter: the other one, blocking between ball and own goal when the ball is in the own half,
   else waiting for a pass in the opponents' half, outside their goal area.
+
+A ball that has not moved for STUCK_S (robots crowding it, pinning it at a wall, or no robot
+able to line up behind it) is pushed loose along the line the robot reaches it on, before the
+referee's stalemate (a free ball) or goalkeeper rule (a penalty) stops play.
 """
 
 from __future__ import annotations
@@ -26,11 +30,14 @@ from mirosot_sim.config.schema import bounded, non_negative, positive
 from mirosot_sim.field import Field
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
-from mirosot_sim.strategy.commands import Command, GoToPose, PlanTo
+from mirosot_sim.strategy.commands import Command, GoToPose, PlanTo, WheelSpeeds
 from mirosot_sim.strategy.selection import ArrivalSelector
 
-#: Keeper stands this far in front of its goal line (m): half a robot plus a little.
-KEEPER_LINE_OFFSET_M = 0.05
+#: Keeper stands this far in front of its goal line (m): its half diagonal (5.3 cm) and the
+#: pilot's wall step (1 cm) and a little. At 5 cm, a keeper turned a few degrees towards its
+#: goal line counted as driving into the wall and backed off for 0.2 s (seen: it backed 15 cm
+#: away from a ball rolling at it, a goal 1.9 s after the kick-off against strikers).
+KEEPER_LINE_OFFSET_M = 0.07
 #: The keeper leaves its line to clear a ball slower than this inside its goal area (m/s).
 KEEPER_CLEAR_SPEED_MPS = 0.4
 #: Balls this close to the own goal area (m, beyond a robot's size) are left to the keeper.
@@ -46,13 +53,43 @@ NEAR_AREA_SPEED_MPS = 0.25
 NEAR_AREA_APPROACH_MPS = 0.05
 #: The supporter's target keeps this many robot sizes from the attacker's.
 SUPPORT_SPACING = 2.5
-#: Supporter blocks this far from the own goal centre along the ball's line (m).
-BLOCK_DISTANCE_M = 0.30
+#: Supporter blocks this far from the own goal centre along the ball's line (m): far enough
+#: out that an opponent driving at the goal shoves it along the line, not into the goal area.
+BLOCK_DISTANCE_M = 0.42
+#: The blocking supporter keeps this many robot sizes in front of the own goal area.
+BLOCK_CLEARANCE = 2.0
+#: When the ball is the keeper's, the attacker waits beside the goal area (this many robot
+#: sizes outside its side edge, level with its front edge), out of the way of opponents
+#: driving at the ball: a field player waiting in front of the area is shoved into it.
+WAIT_BESIDE_AREA = 2.0
 #: Where the supporter waits for a pass (m, team frame) and how far from the attacker it keeps.
 SUPPORT_X_M = 0.30
 SUPPORT_Y_M = 0.25
 #: Shoot when closer than this to the goal (m) with a clear line; else pass or dribble.
 SHOOT_RANGE_M = 1.0
+#: A robot this close (m, centre to ball) behind the ball and facing it shoots along its line
+#: when that goes in, within this fraction of the strike's line tolerance.
+LINED_UP_DISTANCE_M = 0.25
+LINED_UP_CONE = 0.8
+#: Nearer than this (m, centre to ball) a lined-up robot carries the ball at RAM_SPEED_MPS,
+#: steering onto the shot's line at RAM_TURN_GAIN (rad/s per rad of heading error).
+RAM_DISTANCE_M = 0.09
+RAM_SPEED_MPS = 1.6
+RAM_TURN_GAIN = 6.0
+#: The ball is stuck when it stays within the referee's stalemate radius for STUCK_S (s): the
+#: robot on it (the keeper for the keeper's ball) then pushes it loose at UNSTICK_SPEED_MPS
+#: (ball speed wanted), from where it is (no run-up: there was no room for one).
+STUCK_S = 3.0
+UNSTICK_SPEED_MPS = 1.2
+#: A push from closer than this (m, beyond the contact distance) drives straight at the ball.
+UNSTICK_RAM_M = 0.12
+#: A field player pushes on the wheels only when the point this far (m) ahead along the push
+#: is clear of its own goal area (grown by three quarters of a robot).
+UNSTICK_PROBE_M = 0.12
+#: ... when it is behind the ball (the push's direction within acos(UNSTICK_BEHIND_COS) of
+#: the robot-ball line), turning at most PUSH_TURN_RAD_S while it does.
+UNSTICK_BEHIND_COS = 0.5
+PUSH_TURN_RAD_S = 8.0
 
 
 class _Layout(NamedTuple):
@@ -97,7 +134,7 @@ def _make_layout(field: Field, config: Config) -> _Layout:
         keepers_ball_x=x1 + reach,
         keepers_ball_y=y1 + reach,
         spacing=SUPPORT_SPACING * size,
-        block_x=x1 + 0.06,
+        block_x=x1 + BLOCK_CLEARANCE * size,
         support_x=min(SUPPORT_X_M, field.goal_area_rect(1)[0] - 0.08),
         goal_x=field.half_length,
     )
@@ -132,6 +169,7 @@ class DefaultStrategy:
         )
         self.strikers: dict[str, actions.Striker] = {}  # each robot's hits, by id
         self._layout_of: tuple[Field, Config, _Layout] | None = None  # the last view's
+        self._ball_still: tuple[float, float, float] | None = None  # where and since when (s)
 
     def _striker(self, robot_id: str) -> actions.Striker:
         striker = self.strikers.get(robot_id)
@@ -150,18 +188,73 @@ class DefaultStrategy:
             )
         return known[2]
 
+    def _stuck(self, view: TeamView) -> bool:
+        """Whether the ball has stayed within the stalemate radius for STUCK_S (a restart
+        starts the count again)."""
+        bx, by = view.ball.x, view.ball.y
+        still = self._ball_still
+        radius = view.config.rules.stalemate_radius_m
+        if (
+            still is None
+            or view.restart is not None
+            or math.hypot(bx - still[0], by - still[1]) > radius
+        ):
+            self._ball_still = (bx, by, view.t_s)
+            return False
+        return view.t_s - still[2] >= STUCK_S
+
+    def _unstick(
+        self, view: TeamView, layout: _Layout, robot: RobotView, ball: tuple[float, float]
+    ) -> Command:
+        """Push a stuck ball loose along the robot-ball line, with no part into a wall the ball
+        is against, back towards the own goal line or along it into the own goal area; from
+        behind the ball and close a push on the wheels, else a hit from where it can line up."""
+        bx, by = ball
+        dx, dy = bx - robot.x, by - robot.y
+        wall_x = view.field.half_length - layout.size
+        wall_y = view.field.half_width - layout.size
+        if abs(by) > wall_y and dy * by > 0.0:
+            dy = 0.0
+        if abs(bx) > wall_x and dx * bx > 0.0:
+            dx = 0.0
+        if dx < 0.0 and bx < 0.0:  # in the own half: never back towards the own goal
+            dx = 0.0
+        if bx < layout.near_x and abs(by) >= layout.area_y and dy * by < 0.0:
+            dy = 0.0  # beside the own goal area: never along the goal line into it
+        if dx == 0.0 and dy == 0.0:
+            dx, dy = -bx, -by  # pinned into a wall or corner: towards the centre spot
+        d = math.hypot(dx, dy) or 1.0
+        aim = (bx + dx / d, by + dy / d)
+        distance = math.hypot(bx - robot.x, by - robot.y)
+        behind = (bx - robot.x) * dx + (by - robot.y) * dy >= UNSTICK_BEHIND_COS * distance * d
+        gap = distance - actions.contact_offset(view.config)
+        # a field player's push must not carry it into its own goal area
+        px, py = robot.x + UNSTICK_PROBE_M * dx / d, robot.y + UNSTICK_PROBE_M * dy / d
+        into_area = px < layout.inside_x and abs(py) < layout.inside_y
+        if behind and gap < UNSTICK_RAM_M and (robot is view.own[0] or not into_area):
+            return _push(view, robot, ball, aim)
+        return self._striker(robot.id).hit(ball, aim, UNSTICK_SPEED_MPS, view, robot)
+
     # --- roles ------------------------------------------------------------------------------
     def decide(self, view: TeamView) -> Mapping[str, Command]:
         if not view.own:
             return {}
         layout = self._layout(view)
         keeper, field_players = view.own[0], view.own[1:]
-        out: dict[str, Command] = {keeper.id: self._keeper(view, layout, keeper)}
+        stuck = self._stuck(view)
+        out: dict[str, Command] = {keeper.id: self._keeper(view, layout, keeper, stuck)}
         if not field_players:
             return out
         attacker_id, intercept = self.selector.select(view, field_players)
-        attacker = next(r for r in field_players if r.id == attacker_id)
-        attack = self._attack(view, layout, attacker, intercept)
+        bx, by = view.ball.x, view.ball.y
+        if stuck and not (bx <= layout.keepers_ball_x and abs(by) <= layout.keepers_ball_y):
+            # the field player nearest the stuck ball pushes it loose
+            attacker = min(field_players, key=lambda r: math.hypot(r.x - bx, r.y - by))
+            attacker_id = attacker.id
+            attack = self._unstick(view, layout, attacker, (bx, by))
+        else:
+            attacker = next(r for r in field_players if r.id == attacker_id)
+            attack = self._attack(view, layout, attacker, intercept)
         out[attacker_id] = self._clear_of_own_area(layout, attacker, attack)
         for robot in field_players:
             if robot is not attacker:
@@ -221,10 +314,14 @@ class DefaultStrategy:
             return GoToPose(x, y, heading)
         return cmd
 
-    def _keeper(self, view: TeamView, layout: _Layout, keeper: RobotView) -> Command:
+    def _keeper(self, view: TeamView, layout: _Layout, keeper: RobotView, stuck: bool) -> Command:
         bx, by, vx, vy = view.ball
         x_line = layout.keeper_x
-        if math.hypot(vx, vy) < KEEPER_CLEAR_SPEED_MPS and view.field.in_goal_area(bx, by) == -1:
+        keepers = bx <= layout.keepers_ball_x and abs(by) <= layout.keepers_ball_y
+        if keepers and stuck:
+            return self._unstick(view, layout, keeper, (bx, by))
+        if math.hypot(vx, vy) < KEEPER_CLEAR_SPEED_MPS and keepers:
+            # in the area or just outside it, where the field players leave it to the keeper
             return self._striker(keeper.id).hit(
                 (bx, by), actions.clear_aim(view, (bx, by)), actions.CLEAR_SPEED_MPS, view, keeper
             )
@@ -239,15 +336,23 @@ class DefaultStrategy:
     ) -> Command:
         bx, by = ball
         if bx <= layout.keepers_ball_x and abs(by) <= layout.keepers_ball_y:
-            # the keeper's ball: a second defender in the goal area is a penalty, so wait at
-            # the edge of the area, facing out
-            y = min(max(by, -layout.area_y), layout.area_y)
-            return GoToPose(layout.area_x + layout.size, y, None)
+            # the keeper's ball: a second defender in the goal area is a penalty, so wait
+            # beside the area on the ball's side, out of the opponents' way to the ball
+            y = math.copysign(layout.area_y + WAIT_BESIDE_AREA * layout.size, by)
+            return GoToPose(layout.area_x, y, None)
         if bx < -0.25:  # clear
             aim, speed = actions.clear_aim(view, ball), actions.CLEAR_SPEED_MPS
         else:
             aim, clear = actions.shot_aim(view, ball, robot.id)
-            if clear and math.hypot(layout.goal_x - bx, 0.0 - by) < SHOOT_RANGE_M:
+            in_range = math.hypot(layout.goal_x - bx, 0.0 - by) < SHOOT_RANGE_M
+            lined_up = _lined_up_aim(view, robot, ball, aim) if in_range else None
+            if lined_up is not None:  # behind the ball already: shoot now, no lining up
+                near = math.hypot(bx - robot.x, by - robot.y) < RAM_DISTANCE_M
+                if near and actions.line_is_clear(ball, lined_up, view.opponents, layout.size):
+                    # (a robot on the line would pin the ball against it: a stalemate)
+                    return _ram(view, robot, ball, lined_up)
+                aim, speed = lined_up, self.shot_speed
+            elif clear and in_range:
                 speed = self.shot_speed  # shoot at the open part of the goal
             elif (mate := self._pass_target(view, robot, ball)) is not None:  # pass
                 aim, speed = mate, actions.PASS_SPEED_MPS
@@ -282,6 +387,62 @@ class DefaultStrategy:
         if math.hypot(attacker.x - x, attacker.y - y) < 0.15:
             y = -y
         return GoToPose(x, y, 0.0)
+
+
+def _ram(
+    view: TeamView, robot: RobotView, ball: tuple[float, float], aim: tuple[float, float]
+) -> WheelSpeeds:
+    """Drive through the ball towards ``aim``, steering onto the line: a robot this close
+    behind the ball has no room for a strike's run-up (a plan to the contact point at strike
+    speed from here loops round), so it carries the ball instead."""
+    heading = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
+    error = (heading - robot.theta + math.pi) % (2.0 * math.pi) - math.pi
+    turn = RAM_TURN_GAIN * error * view.config.robot.wheel_track_m / 2.0
+    return WheelSpeeds(RAM_SPEED_MPS - turn, RAM_SPEED_MPS + turn)
+
+
+def _push(
+    view: TeamView, robot: RobotView, ball: tuple[float, float], aim: tuple[float, float]
+) -> WheelSpeeds:
+    """Drive into the ball towards ``aim``: turning on the spot while facing away from the
+    line, faster ahead the better it faces it (cos^2 of the heading error)."""
+    heading = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
+    error = (heading - robot.theta + math.pi) % (2.0 * math.pi) - math.pi
+    ahead = RAM_SPEED_MPS * max(math.cos(error), 0.0) ** 2
+    turn = min(max(RAM_TURN_GAIN * error, -PUSH_TURN_RAD_S), PUSH_TURN_RAD_S)
+    turn *= view.config.robot.wheel_track_m / 2.0
+    return WheelSpeeds(ahead - turn, ahead + turn)
+
+
+def _lined_up_aim(
+    view: TeamView, robot: RobotView, ball: tuple[float, float], aim: tuple[float, float]
+) -> tuple[float, float] | None:
+    """A point in the opponents' goal mouth that ``robot`` strikes the ball at straight away,
+    as near ``aim`` as that allows, or None.
+
+    A robot close behind the ball and facing it strikes without going round it when the shot
+    leaves within the strike's line tolerance (``actions.LINE_SLOPE``) of the robot-ball line:
+    under pressure (a penalty kick, three opponents closing in) that beats lining up for the
+    best corner, which the opponents use to take the ball."""
+    bx, by = ball
+    dx, dy = bx - robot.x, by - robot.y
+    distance = math.hypot(dx, dy)
+    if dx <= 0.0 or distance > LINED_UP_DISTANCE_M:
+        return None
+    base = math.atan2(dy, dx)
+    if math.cos(robot.theta - base) < actions.ALIGNED_COS:
+        return None
+    half = LINED_UP_CONE * math.atan(actions.LINE_SLOPE)
+    want = math.atan2(aim[1] - by, aim[0] - bx)
+    theta = min(max(want, base - half), base + half)
+    goal_x = view.field.half_length
+    if math.cos(theta) <= 0.0:
+        return None
+    y = by + math.tan(theta) * (goal_x - bx)
+    mouth = view.field.goal_half_width - view.config.ball.diameter_m
+    if abs(y) > mouth:
+        return None
+    return (goal_x, y)
 
 
 __all__ = ["DefaultStrategy", "PlanTo"]
