@@ -42,6 +42,13 @@ KEEPER_LINE_OFFSET_M = 0.07
 KEEPER_CLEAR_SPEED_MPS = 0.4
 #: Balls this close to the own goal area (m, beyond a robot's size) are left to the keeper.
 KEEPER_BALL_MARGIN_M = 0.03
+#: A field player moving towards an opponent closer than SHOVE_DISTANCE robot sizes (centre
+#: to centre, within acos(SHOVE_COS) of its motion) stops when that opponent is within a robot
+#: size of its own goal area: shoved in beside its keeper, it is a second defender there (a
+#: penalty kick, seen after shots followed up into the opponents' area).
+SHOVE_DISTANCE = 1.6
+SHOVE_COS = 0.5
+SHOVE_MIN_SPEED_MPS = 0.05
 #: Field players keep their targets this many robot sizes outside the own goal area.
 AREA_CLEARANCE = 1.75
 #: A field player moving towards its own goal faster than NEAR_AREA_APPROACH_MPS (m/s) goes
@@ -112,6 +119,7 @@ class _Layout(NamedTuple):
     block_x: float  # the blocking supporter stays in front of this
     support_x: float  # where the supporter waits for a pass
     goal_x: float  # the opponents' goal line
+    opponents_near_x: float  # an opponent beyond this and |y| < near_y is near its goal area
 
 
 def _make_layout(field: Field, config: Config) -> _Layout:
@@ -137,6 +145,7 @@ def _make_layout(field: Field, config: Config) -> _Layout:
         block_x=x1 + BLOCK_CLEARANCE * size,
         support_x=min(SUPPORT_X_M, field.goal_area_rect(1)[0] - 0.08),
         goal_x=field.half_length,
+        opponents_near_x=field.goal_area_rect(1)[0] - size,
     )
 
 
@@ -260,6 +269,9 @@ class DefaultStrategy:
             if robot is not attacker:
                 cmd = self._apart_from(self._support(view, layout, attacker), attack, layout)
                 out[robot.id] = self._clear_of_own_area(layout, robot, cmd)
+        for robot in field_players:
+            if _shoving(view, layout, robot):
+                out[robot.id] = WheelSpeeds(0.0, 0.0)
         return out
 
     @staticmethod
@@ -335,7 +347,7 @@ class DefaultStrategy:
         self, view: TeamView, layout: _Layout, robot: RobotView, ball: tuple[float, float]
     ) -> Command:
         bx, by = ball
-        if bx <= layout.keepers_ball_x and abs(by) <= layout.keepers_ball_y:
+        if _keepers_ball(layout, ball):
             # the keeper's ball: a second defender in the goal area is a penalty, so wait
             # beside the area on the ball's side, out of the opponents' way to the ball
             y = math.copysign(layout.area_y + WAIT_BESIDE_AREA * layout.size, by)
@@ -387,6 +399,30 @@ class DefaultStrategy:
         if math.hypot(attacker.x - x, attacker.y - y) < 0.15:
             y = -y
         return GoToPose(x, y, 0.0)
+
+
+def _keepers_ball(layout: _Layout, ball: tuple[float, float]) -> bool:
+    """Whether ``ball`` (team frame, m) is in or just outside the own goal area: the keeper's."""
+    return ball[0] <= layout.keepers_ball_x and abs(ball[1]) <= layout.keepers_ball_y
+
+
+def _shoving(view: TeamView, layout: _Layout, robot: RobotView) -> bool:
+    """Whether ``robot`` drives into an opponent that is near its own goal area, not yet in it
+    (see SHOVE_DISTANCE)."""
+    speed = math.hypot(robot.vx, robot.vy)
+    reach = SHOVE_DISTANCE * layout.size
+    if speed < SHOVE_MIN_SPEED_MPS or robot.x < layout.opponents_near_x - reach:
+        return False
+    for other in view.opponents:
+        if other.x < layout.opponents_near_x or abs(other.y) > layout.near_y:
+            continue  # not near the area
+        if other.x > layout.opponents_near_x + layout.size and abs(other.y) < layout.area_y:
+            continue  # in it already: their keeper (a shove does not add a defender)
+        dx, dy = other.x - robot.x, other.y - robot.y
+        d = math.hypot(dx, dy)
+        if d < reach and robot.vx * dx + robot.vy * dy > SHOVE_COS * speed * d:
+            return True
+    return False
 
 
 def _ram(
