@@ -65,7 +65,9 @@ def check(result: MatchResult, watch: Watch, duration_s: float) -> None:
             assert result.events[i + 1]["team"] == conceding
     half = 0.075 / 2
     assert watch.min_robot_m > half - 0.004  # every robot stays inside the walls
-    assert watch.min_ball_m > 0.0427 / 2 - 0.004
+    # the ball may overlap a wall by one physics step of its travel, 8.3 mm for a 2 m/s shot
+    # (tests/physics/test_contacts.py: BALL_WALL_OVERLAP_M, measured up to 8.4 mm)
+    assert watch.min_ball_m > 0.0427 / 2 - 0.009
     assert watch.finite
 
 

@@ -206,3 +206,50 @@ def test_robots_pushing_each_other_and_into_walls_never_pass_through() -> None:
     x = world.snapshot().robot_pose[:, 0]
     assert x[0] < x[2]  # home1 still left of away1: nobody went through anybody
     assert x[1] < x[3]
+
+
+#: The ball's deepest overlap with a wall (m) in play: pymunk finds a contact only after a step
+#: has moved the ball into the wall, so a ball arriving at v overlaps it by up to v * dt before
+#: the contact pushes it back: 8.3 mm for a 2 m/s shot at 240 Hz (measured 6.6-7.0 mm), 8.4 mm
+#: for a ball carried along a wall into a corner by a robot at full throttle.
+BALL_WALL_OVERLAP_M = 0.009
+
+
+def _deepest_ball_overlap(world: World, steps: int) -> float:
+    deepest = 0.0
+    for _ in range(steps):
+        world.step()
+        d = float(FIELD.signed_distance(world.snapshot().ball_position[None])[0])
+        deepest = max(deepest, RADIUS - d)
+    return deepest
+
+
+@pytest.mark.parametrize(("x", "y", "heading_deg"), [(-0.5, 0.3, 180.0), (-0.55, -0.45, 225.0)])
+def test_a_shot_into_a_wall_or_corner_overlaps_it_by_under_one_step_of_travel(
+    x: float, y: float, heading_deg: float
+) -> None:
+    """A 2 m/s ball (the default team's shot) into the x wall / a corner triangle, at 8 phases
+    of the impact within a step: the overlap stays under v * dt = 8.3 mm and is more than 4 mm
+    at some phase (a 4 mm bound on the ball in a match is too tight for a shot)."""
+    v, dt = 2.0, CONFIG.physics.physics_dt_s
+    a = math.radians(heading_deg)
+    deepest = []
+    for k in range(8):
+        world = World(CONFIG, [])
+        world.place_ball(x + k * v * dt / 8 * math.cos(a), y, v * math.cos(a), v * math.sin(a))
+        deepest.append(_deepest_ball_overlap(world, 240))
+    assert max(deepest) < v * dt < BALL_WALL_OVERLAP_M
+    assert max(deepest) > 0.004
+
+
+def test_a_ball_carried_into_a_corner_at_full_throttle_overlaps_the_wall_under_9_mm() -> None:
+    """A robot 15 cm behind the ball, both against the -y wall, driven at full throttle along
+    it for 2 s: it carries the ball into the corner triangle, overlapping it by 8.4 mm at
+    most (under BALL_WALL_OVERLAP_M)."""
+    world = World(CONFIG, ["away2"])
+    by = -HW + RADIUS + 0.001
+    world.place_ball(0.0, by)
+    world.place_robot("away2", 0.15 + RADIUS + SIZE / 2, by, math.pi)
+    world.set_motor_commands([[1.0, 1.0]])
+    deepest = _deepest_ball_overlap(world, 480)
+    assert 0.004 < deepest < BALL_WALL_OVERLAP_M
