@@ -231,29 +231,35 @@ def test_field_players_slow_down_only_when_running_at_their_own_area(
 
 
 @pytest.mark.parametrize(
-    ("opponent_xy", "heading_deg", "stops"),
+    ("opponent_xy", "heading_deg", "keeper", "stops"),
     [
-        ((0.55, 0.10), 0.0, True),  # 5 cm in front of their area, 9 cm ahead: stops
-        ((0.55, 0.10), 180.0, False),  # behind it, moving away: goes on
-        ((0.68, 0.10), 0.0, False),  # their keeper, in the area already: goes on
-        ((0.30, 0.10), 0.0, False),  # far from their area (x 0.30 < 0.525): goes on
+        ((0.55, 0.10), 0.0, True, True),  # 5 cm in front of their area, 9 cm ahead: stops
+        ((0.55, 0.10), 180.0, True, False),  # behind it, moving away: goes on
+        ((0.60, 0.0), 0.0, False, False),  # their keeper come out, the ball between: a strike
+        ((0.30, 0.10), 0.0, True, False),  # far from their area (x 0.30 < 0.525): goes on
     ],
 )
 def test_a_field_player_does_not_shove_an_opponent_into_its_goal_area(
-    opponent_xy: tuple[float, float], heading_deg: float, stops: bool
+    opponent_xy: tuple[float, float], heading_deg: float, keeper: bool, stops: bool
 ) -> None:
     """Driving at 0.5 m/s at an opponent within SHOVE_DISTANCE robot sizes that is within a
-    robot size of its own goal area (front edge x = 0.60 m), a field player stops (both wheels
-    0): shoved in beside its keeper, the opponent is a second defender there, a penalty."""
+    robot size of its own goal area (front edge x = 0.60 m) while their keeper is in it, a
+    field player stops (both wheels 0): shoved in beside its keeper, the opponent is a second
+    defender there, a penalty. With the ball on the way (a penalty kick at a keeper come out)
+    it strikes through it: it goes on."""
     size = CONFIG.robot.size_m
     ox, oy = opponent_xy
-    theta = math.radians(heading_deg)
     gap = 0.09  # centre to centre (m), on the opponent's -x side
     assert gap < SHOVE_DISTANCE * size
-    mover = robot("home2", ox - gap, oy, theta, speed=0.5)
+    mover = robot("home2", ox - gap, oy, math.radians(heading_deg), speed=0.5)
     own = (robot("home1", -0.68, 0.0, math.pi / 2), mover, robot("home3", -0.2, -0.3, 0.0))
-    opponents = (robot("away1", 0.68, -0.15, math.pi / 2), robot("away2", ox, oy, math.pi))
-    v = TeamView(0.0, "home", own, opponents, np.array((0.0, 0.4)), np.zeros(2), FIELD, CONFIG)
+    opponents = (robot("away2", ox, oy, math.pi),)
+    ball = (0.0, 0.4)
+    if keeper:
+        opponents += (robot("away1", 0.68, -0.15, math.pi / 2),)
+    else:  # on the line from the mover to the opponent, at the mover's front
+        ball = (ox - gap + 0.055, oy)
+    v = TeamView(0.0, "home", own, opponents, np.array(ball), np.zeros(2), FIELD, CONFIG)
     cmd = DefaultStrategy("home", {}, np.random.default_rng(0)).decide(v)["home2"]
     assert (cmd == WheelSpeeds(0.0, 0.0)) is stops
 

@@ -49,6 +49,8 @@ KEEPER_BALL_MARGIN_M = 0.03
 SHOVE_DISTANCE = 1.6
 SHOVE_COS = 0.5
 SHOVE_MIN_SPEED_MPS = 0.05
+#: ... unless the ball is nearer, within acos(BALL_BETWEEN_COS) of the line to it: a strike.
+BALL_BETWEEN_COS = 0.8
 #: Field players keep their targets this many robot sizes outside the own goal area.
 AREA_CLEARANCE = 1.75
 #: A field player moving towards its own goal faster than NEAR_AREA_APPROACH_MPS (m/s) goes
@@ -421,8 +423,16 @@ def _shoving(view: TeamView, layout: _Layout, robot: RobotView) -> bool:
         dx, dy = other.x - robot.x, other.y - robot.y
         d = math.hypot(dx, dy)
         if d < reach and robot.vx * dx + robot.vy * dy > SHOVE_COS * speed * d:
-            return True
+            return not _ball_between(view, robot, dx, dy, d)
     return False
+
+
+def _ball_between(view: TeamView, robot: RobotView, dx: float, dy: float, d: float) -> bool:
+    """Whether the ball lies on the way from ``robot`` to an opponent ``(dx, dy)`` (m, ``d``
+    apart): a strike through the ball (a penalty kick at a keeper come out), not a shove."""
+    bx, by = view.ball.x - robot.x, view.ball.y - robot.y
+    b = math.hypot(bx, by)
+    return b < d and bx * dx + by * dy > BALL_BETWEEN_COS * b * d
 
 
 def _ram(
