@@ -49,8 +49,10 @@ KEEPER_BALL_MARGIN_M = 0.03
 SHOVE_DISTANCE = 1.6
 SHOVE_COS = 0.5
 SHOVE_MIN_SPEED_MPS = 0.05
-#: ... unless the ball is nearer, within acos(BALL_BETWEEN_COS) of the line to it: a strike.
+#: ... unless the ball is nearer, within acos(BALL_BETWEEN_COS) of the line to it and within
+#: BALL_CARRIED_M (m) of the robot's front: a strike carrying the ball.
 BALL_BETWEEN_COS = 0.8
+BALL_CARRIED_M = 0.02
 #: Field players keep their targets this many robot sizes outside the own goal area.
 AREA_CLEARANCE = 1.75
 #: A field player moving towards its own goal faster than NEAR_AREA_APPROACH_MPS (m/s) goes
@@ -432,7 +434,8 @@ def _ball_between(view: TeamView, robot: RobotView, dx: float, dy: float, d: flo
     apart): a strike through the ball (a penalty kick at a keeper come out), not a shove."""
     bx, by = view.ball.x - robot.x, view.ball.y - robot.y
     b = math.hypot(bx, by)
-    return b < d and bx * dx + by * dy > BALL_BETWEEN_COS * b * d
+    carried = b < actions.contact_offset(view.config) + BALL_CARRIED_M
+    return carried and b < d and bx * dx + by * dy > BALL_BETWEEN_COS * b * d
 
 
 def _ram(
