@@ -37,6 +37,13 @@ def register(sub: Any) -> None:
         metavar="FILE",
         help="config override file(s), applied after the scenario's own",
     )
+    add_match_arguments(p)
+    p.set_defaults(func=run)
+
+
+def add_match_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of a played match, shared by ``run`` and ``serve``: seed, duration, the
+    result as JSON, the trace and the video/frames outputs."""
     p.add_argument(
         "--seed",
         type=number("--seed", whole=True, lo=0),
@@ -51,7 +58,6 @@ def register(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--trace", metavar="FILE.csv", help="write t,id,x,y,theta,vx,vy,omega rows")
     add_video_arguments(p)
-    p.set_defaults(func=run)
 
 
 def add_video_arguments(p: argparse.ArgumentParser) -> None:

@@ -14,7 +14,7 @@ import sys
 from typing import Any
 
 from mirosot_sim.cli.argtypes import number
-from mirosot_sim.cli.run import _print_summary, add_video_arguments, output_observers
+from mirosot_sim.cli.run import _print_summary, add_match_arguments, output_observers
 from mirosot_sim.errors import InputError
 
 TEAMS = ("home", "away")
@@ -41,16 +41,7 @@ def register(sub: Any) -> None:
         metavar="FILE",
         help="config override file(s), e.g. configs/firasim-vss.yaml",
     )
-    p.add_argument("--seed", type=number("--seed", whole=True, lo=0), help="match seed")
-    p.add_argument(
-        "--duration",
-        type=number("--duration", lo=0.0, lo_open=True),
-        metavar="S",
-        help="simulated seconds to play",
-    )
-    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    p.add_argument("--trace", metavar="FILE.csv", help="write t,id,x,y,theta,vx,vy,omega rows")
-    add_video_arguments(p)
+    add_match_arguments(p)
     p.add_argument(
         "--home-colour",
         choices=("blue", "yellow"),
