@@ -174,7 +174,9 @@ def test_an_unavoided_plan_is_sampled_and_rechecked_as_before(
     here = ap.sample(tau)
     assert ap.scheme == "none"
     assert here == point_of(plan.sample_array(np.asarray(tau)))
-    assert here.y == -0.3703251244157299 and here.omega == 0.1270524379644474
+    assert here.y == -0.3703251244157299
+    # omega goes through numpy's vectorised trig, whose last bits differ between CPUs
+    assert here.omega == pytest.approx(0.1270524379644474, rel=1e-14, abs=0)
     assert plan.sample(tau).y == -0.37032512441572984  # the float path, one bit away
     pushing = Obstacle(-0.4589777593711884, -0.3266210739662553, 0.09214710311003929,
                        0.1708722539485823, 0.053033008588991064)  # fmt: skip
