@@ -4,6 +4,7 @@ default team's results against them (slow: 120 s matches)."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from pathlib import Path
 
@@ -103,3 +104,15 @@ def test_the_default_team_scores_its_penalty_kick_against_strikers() -> None:
         if match.referee.score["home"]:
             break
     assert match.referee.score == {"home": 1, "away": 0}
+
+
+def test_the_default_team_takes_each_penalty_kick_it_is_given() -> None:
+    """Seed 8 against keeper_and_strikers: from 79.8 s to 91.9 s the default team was given 10
+    penalty kicks 1.3 s apart and took none (its attacker, chosen from the view before the
+    placement, was the robot placed in its own half; the taker went to wait for a pass) until
+    the naive strikers were in their own area again. Now every penalty kick is taken: none is
+    followed by another within 2 s, and the match has 6 penalties, not 14."""
+    match = Match(load_scenario(SCENARIOS["keeper_and_strikers"]), seed=8, duration_s=95.0)
+    penalties = [e["t"] for e in match.run().events if e["kind"] == "penalty"]
+    assert all(b - a > 2.0 for a, b in itertools.pairwise(penalties))
+    assert len(penalties) <= 6

@@ -92,6 +92,29 @@ def test_selection_holds_its_choice_within_the_hysteresis() -> None:
     assert again == first
 
 
+def test_after_a_restart_the_choice_is_made_afresh_until_the_view_shows_the_placement() -> None:
+    """The referee places everyone at a restart; for the camera's latency the view shows where
+    they were. The attacker is chosen again, without hysteresis, on each of those ticks: the
+    robot placed behind the ball takes the kick, not the one chosen from the stale view."""
+    keeper = robot("home1", -0.7, 0.0, 0.0)
+    selector = ArrivalSelector(hysteresis_s=0.25, period_ticks=15)
+    stale_a, stale_b = robot("home2", 0.30, 0.0, 0.0), robot("home3", -0.30, 0.0, 0.0)
+    ball = (0.375, 0.0)
+    first = dataclasses.replace(view((keeper, stale_a, stale_b), ball), restart="penalty")
+    assert selector.select(first, (stale_a, stale_b))[0] == "home2"
+    placed_a, placed_b = robot("home2", -0.30, 0.0, 0.0), robot("home3", 0.30, 0.0, 0.0)
+    chosen = []
+    for _ in range(CONFIG.vision.latency_frames + 1):
+        v = view((keeper, placed_a, placed_b), ball)
+        chosen.append(selector.select(v, (placed_a, placed_b))[0])
+    assert chosen[-1] == "home3"  # 0.6 m nearer: held by hysteresis for 14 more ticks before
+    # afterwards the hysteresis holds the fresh choice again
+    near_a = robot("home2", 0.29, 0.0, 0.0)
+    assert selector.select(view((keeper, near_a, placed_b), ball), (near_a, placed_b))[0] == (
+        "home3"
+    )
+
+
 def test_earliest_arrival_bounds_the_intercept_time_from_below() -> None:
     """The selector skips timing a robot whose bound already loses by the hysteresis: that is
     only the same choice if the bound never exceeds the intercept time (500 situations, half

@@ -1,6 +1,12 @@
 """Who goes to the ball: the robot that reaches it first (paper Section 2), judged by the
 planner's travel time to the intercept point of the moving ball, not only by distance, and held
 with hysteresis so the choice does not flicker. Seconds, metres, team frame.
+
+After a restart the referee has placed every robot, and the view shows where they were before
+for the camera's latency (``vision.latency_frames`` ticks): the choice is made afresh, without
+hysteresis, on every tick until the view shows the placement. (Chosen once at the restart from
+the stale view and then held, the attacker was the robot placed in its own half and the penalty
+taker behind the ball went to wait for a pass: 13 penalty kicks in a row, not one taken.)
 """
 
 from __future__ import annotations
@@ -27,17 +33,23 @@ class ArrivalSelector:
         self.tau_s = 0.0  # the current attacker's predicted time to the ball
         self._ticks = 0
         self._tau: dict[str, float] = {}  # each candidate's last time to the ball (warm start)
+        self._afresh = 0  # ticks left on which the choice is made afresh (after a restart)
 
     def select(
         self, view: TeamView, candidates: tuple[RobotView, ...]
     ) -> tuple[str, tuple[float, float]]:
         """The attacker's id and the intercept point it should strike the ball at."""
         ids = [r.id for r in candidates]
+        if view.restart is not None:  # placed: the view is stale for the camera's latency
+            self._afresh = view.config.vision.latency_frames + 1
+            self._tau.clear()
+        afresh = self._afresh > 0
+        self._afresh -= afresh
         due = self._ticks % self.period_ticks == 0 or self.current not in ids
         self._ticks += 1
-        if due or view.restart is not None:
+        if due or afresh:
             times: dict[str, tuple[float, tuple[float, float]]] = {}
-            current = self.current if self.current in ids else None
+            current = self.current if self.current in ids and not afresh else None
             for r in sorted(candidates, key=lambda r: r.id != current):  # the current first
                 if current is not None and r.id != current:
                     bar = times[current][0] - self.hysteresis_s
