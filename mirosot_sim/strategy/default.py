@@ -30,7 +30,7 @@ from mirosot_sim.config.schema import bounded, non_negative, positive
 from mirosot_sim.field import Field
 from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
-from mirosot_sim.strategy.commands import Command, GoToPose, PlanTo, WheelSpeeds
+from mirosot_sim.strategy.commands import Command, GoToPose, Hold, PlanTo, WheelSpeeds
 from mirosot_sim.strategy.selection import ArrivalSelector
 
 #: Keeper stands this far in front of its goal line (m): its half diagonal (5.3 cm) and the
@@ -53,6 +53,12 @@ SHOVE_MIN_SPEED_MPS = 0.05
 #: BALL_CARRIED_M (m) of the robot's front: a strike carrying the ball.
 BALL_BETWEEN_COS = 0.8
 BALL_CARRIED_M = 0.02
+#: A field player going to a pose stops rather than drive into a robot it touches (centre
+#: within PUSH_CONTACT robot sizes, within acos(PUSH_COS) of its way) when the ball is more
+#: than PUSH_BALL_M (m) from both.
+PUSH_CONTACT = 1.3
+PUSH_COS = 0.5
+PUSH_BALL_M = 0.15
 #: Field players keep their targets this many robot sizes outside the own goal area.
 AREA_CLEARANCE = 1.75
 #: A field player moving towards its own goal faster than NEAR_AREA_APPROACH_MPS (m/s) goes
@@ -268,25 +274,33 @@ class DefaultStrategy:
         else:
             attacker = next(r for r in field_players if r.id == attacker_id)
             attack = self._attack(view, layout, attacker, intercept)
-        out[attacker_id] = self._clear_of_own_area(layout, attacker, attack)
+        attack = out[attacker_id] = self._clear_of_own_area(layout, attacker, attack)
         for robot in field_players:
             if robot is not attacker:
-                cmd = self._apart_from(self._support(view, layout, attacker), attack, layout)
-                out[robot.id] = self._clear_of_own_area(layout, robot, cmd)
+                cmd = self._clear_of_own_area(layout, robot, self._support(view, layout, attacker))
+                out[robot.id] = self._apart_from(cmd, attack, attacker, layout)
         for robot in field_players:
             if _shoving(view, layout, robot):
                 out[robot.id] = WheelSpeeds(0.0, 0.0)
+            elif _pushing(view, robot, out[robot.id]):
+                out[robot.id] = Hold()
         return out
 
     @staticmethod
-    def _apart_from(cmd: Command, attack: Command, layout: _Layout) -> Command:
-        """The supporter's target moved upfield when it would share the attacker's spot: two
-        team-mates pushing for one place near the own goal area shove one of them into it."""
-        if not isinstance(cmd, GoToPose) or not isinstance(attack, GoToPose | PlanTo):
+    def _apart_from(cmd: Command, attack: Command, attacker: RobotView, layout: _Layout) -> Command:
+        """The supporter's target (kept out of the own area) moved upfield when it would share
+        the attacker's spot or lie where the attacker is: two team-mates pushing for one place
+        (a block beside the own goal area and a run-up to a ball in the corner, both on the
+        area's edge) skid, and shove one of them into the area."""
+        if not isinstance(cmd, GoToPose):
             return cmd
-        if math.hypot(cmd.x - attack.x, cmd.y - attack.y) >= layout.spacing:
+        spots = [(attacker.x, attacker.y)]
+        if isinstance(attack, GoToPose | PlanTo):
+            spots.append((attack.x, attack.y))
+        if all(math.hypot(cmd.x - x, cmd.y - y) >= layout.spacing for x, y in spots):
             return cmd
-        return GoToPose(attack.x + layout.spacing, cmd.y, cmd.theta, cmd.speed_mps)
+        x = max(x for x, _ in spots) + layout.spacing
+        return GoToPose(x, cmd.y, cmd.theta, cmd.speed_mps)
 
     @classmethod
     def _clear_of_own_area(cls, layout: _Layout, robot: RobotView, cmd: Command) -> Command:
@@ -426,6 +440,32 @@ def _shoving(view: TeamView, layout: _Layout, robot: RobotView) -> bool:
         d = math.hypot(dx, dy)
         if d < reach and robot.vx * dx + robot.vy * dy > SHOVE_COS * speed * d:
             return not _ball_between(view, robot, dx, dy, d)
+    return False
+
+
+def _pushing(view: TeamView, robot: RobotView, cmd: Command) -> bool:
+    """Whether ``robot``, going to a pose (not striking the ball), would drive into a robot it
+    touches (centre within PUSH_CONTACT robot sizes, within acos(PUSH_COS) of the way to its
+    target, the target beyond it) with the ball away from both: wheels pushing a robot spin,
+    and the pushed one's are dragged (the skid of most robot-robot contacts)."""
+    if not isinstance(cmd, GoToPose):
+        return False
+    size = view.config.robot.size_m
+    ux, uy = cmd.x - robot.x, cmd.y - robot.y
+    u = math.hypot(ux, uy)
+    contact = PUSH_CONTACT * size
+    if u < 0.5 * size:
+        return False
+    bx, by = view.ball.x, view.ball.y
+    if math.hypot(bx - robot.x, by - robot.y) < PUSH_BALL_M:
+        return False
+    for other in (*view.own, *view.opponents):
+        if other.id == robot.id:
+            continue
+        dx, dy = other.x - robot.x, other.y - robot.y
+        d = math.hypot(dx, dy)
+        if d < contact and dx * ux + dy * uy > PUSH_COS * d * u:
+            return math.hypot(bx - other.x, by - other.y) >= PUSH_BALL_M
     return False
 
 
