@@ -85,9 +85,8 @@ def _snapshot(t: float) -> Snapshot:
     pose = np.stack([cx + 0.15 * np.cos(phase), cy + 0.15 * np.sin(phase), phase + np.pi / 2], 1)
     ball = np.array([0.5 * math.cos(0.7 * t), 0.3 * math.sin(1.1 * t)])
     zeros = np.zeros((n, 3))
-    return Snapshot(
-        t, ROBOT_IDS, pose, zeros, np.zeros((n, 2)), np.zeros((n, 2, 2)), ball, np.zeros(2)
-    )
+    wheels = np.zeros((n, 2, 2))
+    return Snapshot(t, ROBOT_IDS, pose, zeros, np.zeros((n, 2)), wheels, wheels, ball, np.zeros(2))
 
 
 def _overlays(snap: Snapshot) -> list[PathOverlay]:

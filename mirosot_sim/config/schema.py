@@ -74,6 +74,7 @@ class RobotConfig:
     body_friction: float = bounded(0.0, 2.0)
     body_restitution: float = fraction()
     max_wheel_speed_mps: float = positive()
+    rolling_resistance: float = bounded(0.0, 1.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,6 +85,7 @@ class MotorConfig:
     no_load_speed_rad_s: float = positive()
     wheel_inertia_kgm2: float = positive()
     speed_loop_gain: float = positive()
+    drivetrain_friction_nm: float = non_negative()
 
 
 @dataclass(frozen=True, slots=True)

@@ -18,13 +18,13 @@ the steady-state (no-load) command ``u_ff = w_set / (r omega_nl)``:
 ``u = clip(u_ff + K (w_set - w), -1, 1)``, with ``w_set`` clamped to the robot's maximum wheel
 speed. All functions are vectorised: they take arrays of any shape (the physics passes (N, 2)).
 
-How the wheel and its speed loop are coupled to the ground solver, stably at the physics step,
-is in
+How the wheel, its speed loop and its losses enter the ground solver is in
 :class:`WheelCoupling`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -116,85 +116,66 @@ def robot_wheel_mobility(mass_kg: float, moment_kgm2: float, track_m: float) -> 
     return np.array([[inv_m + a, inv_m - a], [inv_m - a, inv_m + a]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class WheelCoupling:
-    """The semi-implicit coupling of a robot's wheels, motors and speed loops to the ground solver.
+    """How a wheel, its motor, its speed loop and its losses enter the ground solver (one substep).
 
-    1. Ground force. The ground solver (a friction-limited pivot joint per wheel) drives each
-       wheel's contact point toward a target velocity ``w* h`` (``h`` the heading). The naive
-       choice ``w* = w`` (the wheel's current speed), with the wheel then integrating
-       ``(f - F_ground) / m_w`` from the force the solver applied, is unstable: the wheel's
-       equivalent mass ``m_w`` (0.05 kg by default) is much smaller than the robot's share ``M``
-       (0.3 kg), so the difference between wheel and contact speed is multiplied by ``-M/m_w``
-       every step. Instead ``w*`` is the wheel's speed at the *end* of the step assuming it
-       grips: solving ``m_w (w* - w) = dt (F_stall u - c w*) - M (w* - v)`` together with the
-       solver's ``F = M (w* - v) / dt`` (``v`` the contact points' longitudinal speeds, ``M`` the
-       2 x 2 effective mass of the robot at its wheels, the inverse of
-       :func:`robot_wheel_mobility`) gives ``w* = G_s (m_w w + dt F_stall u + M v)``,
-       ``G_s = ((m_w + dt c) I + M)^-1``. The wheel is then updated from the force the solver
-       really applied (capped at mu N): ``w' = (m_w w + dt (F_stall u - F)) / (m_w + dt c)``.
-       While it grips, ``w' = w*`` up to what the prediction misses (contacts, rotation), and
-       the residual is multiplied by ``(M_est - M_true) / (M_est + m_w)`` per step: it decays
-       while the true load is below twice the estimate (pushing the ball or a free robot);
-       pushing a wall or a held robot saturates the friction, and the wheel then spins up or
-       slows as the motor and ``mu N`` dictate, which is the physics.
-    2. Speed loop. Evaluated on the current speed, the proportional loop multiplies a slipping
-       wheel's speed error by ``1 - dt K F_stall / (m_w + dt c)`` per step: -1.3 at the default
-       K = 10 per (m/s), 240 Hz, so it oscillates (stable only below K = 8.7). The loop is
-       therefore implicit too, with the command's clip in [-1, 1] kept exact: the unclipped
-       command ``r = off - K w_u`` (``off = (u_ff/w + K) w_set``) is evaluated at the speed
-       ``w_u`` the wheel would reach with the loop unclipped (backward Euler on ``K`` and ``c``),
-       then clipped, and the wheel is updated with the clipped command as above. Unclipped, this
-       reproduces the implicit solution exactly (``(m_w + dt c) w_u + dt F_stall K w_u`` is the
-       same equation); clipped, it is the saturated motor. The prediction of (1) does the same:
-       ``r = off - K G_u (m_w w + dt F_stall off + M v)`` with ``G_u`` as ``G_s`` plus
-       ``dt F_stall K`` on the diagonal, clipped to the command ``u`` that ``w*`` then uses.
+    The wheel is part of the solve. Its ground force is a friction-limited pivot joint between
+    the robot's contact point and a *probe* body whose anchor moves along the heading as the
+    wheel's surface does and carries the wheel's inertia, so pymunk's solver finds the ground
+    force, the wheel's and the robot's new speeds together, with every other contact (a robot
+    pushing, a wall), and caps the force at ``mu N``: the force then opposes the contact point's
+    slip, as Coulomb says, whatever else loads the robot.
 
-    The matrices act on row vectors ``[w_L, w_R, v, omega, x_L, x_R]`` (``v`` the centre's
-    longitudinal speed, ``omega`` the yaw rate, the contact speeds are ``v -+ omega t/2``; ``x``
-    is the command ``u`` for ``target_matrix`` and the loop offset ``off`` for ``loop_matrix``),
-    so the physics does each stage for N robots in one matrix product.
+    Per substep, with ``w`` the wheel's surface speed and ``F`` the ground force on the robot
+    (the ground pushes the wheel back by as much):
+
+    - saturated motor (command ``u = +-1``, or a direct command):
+      ``(m_w + dt c) w' = m_w w + dt F_stall u - dt F`` (back-EMF ``c`` implicit);
+    - speed loop in its linear range (``u = off - K w'``, ``off = (u_ff/w + K) w_set``):
+      ``(m_w + dt c + dt F_stall K) w' = m_w w + dt F_stall off - dt F``: the loop is implicit
+      too, so a slipping wheel cannot make it oscillate (explicit, it does above K = 8.7).
+
+    Either way the wheel is a mass ``d`` (the mode's left-hand factor) moving at a *free speed*
+    ``(m_w w + dt F_stall x) / d`` when the step starts (``x`` the command or the offset), and
+    the solver's impulse ``-dt F`` brings it to ``w'``. The probe is given that mass and that
+    speed. Which mode applies is predicted from the previous substep's force (the unclipped
+    command ``off - K w'`` with ``F`` as last time), and the losses below take their impulse out
+    of the free momentum first, never past zero (static friction).
+
+    Losses (both zero-able): rolling resistance ``c_rr N`` (``N = m g / 2`` per wheel) and the
+    drivetrain's Coulomb friction ``tau_f / r``, both opposing the wheel's rotation.
     """
 
-    target_matrix: FloatArray  # (6, 2): [w, v, omega, u] -> w*
-    loop_matrix: FloatArray  # (6, 2): [w, v, omega, off] -> unclipped command at w*_u
-    speed_w: float  # w' = speed_w * w + speed_u * u - speed_f * F
-    speed_u: float
-    speed_f: float
-    loop_w: float  # unclipped command after the step: r' = off - K w_u,
-    loop_off: float  # w_u = loop_w * w + loop_off * off - loop_f * F
-    loop_f: float
+    saturated_mass_kg: float  # m_w + dt c: the wheel in the solve while its motor saturates
+    loop_mass_kg: float  # m_w + dt c + dt F_stall K: ... while the speed loop is linear
+    wheel_mass_kg: float  # m_w
+    drive_impulse_ns: float  # dt F_stall: impulse of a unit command in one substep
+    loss_impulse_ns: float  # dt (c_rr N + tau_f / r): impulse of the losses in one substep
+    loop_row: tuple[float, float, float]  # unclipped command = a_w w + a_off off + a_f F_prev
 
     @classmethod
     def build(
-        cls,
-        motor: WheelMotor,
-        mass_kg: float,
-        moment_kgm2: float,
-        track_m: float,
-        dt: float,
+        cls, motor: WheelMotor, dt: float, loss_force_n: float = 0.0
     ) -> WheelCoupling:
         m_w, f_s, k = motor.equivalent_mass_kg, motor.stall_force_n, motor.loop_gain_per_mps
         d_s = m_w + dt * motor.damping_n_per_mps
         d_u = d_s + dt * f_s * k
-        load = np.linalg.inv(robot_wheel_mobility(mass_kg, moment_kgm2, track_m))
-        half = track_m / 2.0
-        contact = np.array([[1.0, 1.0], [-half, half]])  # [v, omega] -> [v_L, v_R]
-
-        def prediction(d: float) -> FloatArray:
-            # w* = G m_w w + G M C^T [v, omega] + G dt F_stall x (columns); transposed for rows.
-            g = np.linalg.inv(d * np.eye(2) + load)
-            return np.vstack([(g * m_w).T, (g @ load @ contact.T).T, (g * (dt * f_s)).T])
-
-        loop = -k * prediction(d_u)
-        loop[4:6] += np.eye(2)
+        # off - K w_u with w_u = (m_w w + dt F_stall off - dt F) / d_u
+        loop_row = (-k * m_w / d_u, 1.0 - k * dt * f_s / d_u, k * dt / d_u)
         return cls(
-            target_matrix=prediction(d_s),
-            loop_matrix=loop,
-            speed_w=m_w / d_s,
-            speed_u=dt * f_s / d_s,
-            speed_f=dt / d_s,
-            loop_w=m_w / d_u,
-            loop_off=dt * f_s / d_u,
-            loop_f=dt / d_u,
+            saturated_mass_kg=d_s,
+            loop_mass_kg=d_u,
+            wheel_mass_kg=m_w,
+            drive_impulse_ns=dt * f_s,
+            loss_impulse_ns=dt * loss_force_n,
+            loop_row=loop_row,
         )
+
+    def free_speed(self, w: float, x: float, saturated: bool) -> float:
+        """The wheel's free speed (m/s) in one substep: after the drive and the losses, before
+        the ground (``x``: the command if ``saturated``, else the loop's offset)."""
+        d = self.saturated_mass_kg if saturated else self.loop_mass_kg
+        p = self.wheel_mass_kg * w + self.drive_impulse_ns * x
+        loss = min(abs(p), self.loss_impulse_ns)
+        return (p - math.copysign(loss, p)) / d

@@ -28,12 +28,14 @@ robot:
   body_friction: 0.30               # robot body against walls, robots and ball
   body_restitution: 0.40
   max_wheel_speed_mps: 2.5          # command limit of the wheel speed loop (wheel surface speed)
+  rolling_resistance: 0.015         # rolling resistance coefficient of the wheels (force = c * N); 0: none
 
 motor:                              # per wheel, DC motor with gearbox, seen at the wheel
   stall_torque_nm: 0.060            # at the wheel: 3 N at a 2 cm wheel, more than traction (1.34 N)
   no_load_speed_rad_s: 150.0        # at the wheel: 3 m/s surface speed at a 2 cm wheel
   wheel_inertia_kgm2: 2.0e-5        # rotor and gearbox reflected to the wheel axle
   speed_loop_gain: 10.0             # proportional gain of the wheel speed loop, command per (m/s) of error
+  drivetrain_friction_nm: 0.002     # Coulomb friction torque of gearbox and bearings at the wheel axle; 0: none
 
 ball:                               # orange golf ball
   diameter_m: 0.0427

@@ -26,7 +26,11 @@ class Snapshot:
     robot_velocity: (N, 3) vx, vy (m/s, field frame), omega (rad/s)
     wheel_speed: (N, 2) left, right wheel surface speed (m/s)
     wheel_slip: (N, 2, 2) per wheel [left, right]: longitudinal and lateral slip velocity of the
-        contact point relative to the wheel's surface velocity (m/s)
+        contact point relative to the wheel's surface velocity, in the robot's frame (m/s;
+        longitudinal along the heading, lateral to the robot's left)
+    wheel_force: (N, 2, 2) per wheel [left, right]: the ground's force on the robot at the
+        wheel in the last physics step, in the robot's frame [longitudinal, lateral] (N).
+        Coulomb: ``dot(wheel_force, wheel_slip) <= 0`` and ``|wheel_force| <= mu m g / 2``
     ball_position: (2,) m; ball_velocity: (2,) m/s
     last_touch: the robot whose body touched the ball last (None: none yet)
     robot_collisions: robot-robot contacts begun since the world was built (a push that goes on
@@ -39,6 +43,7 @@ class Snapshot:
     robot_velocity: FloatArray
     wheel_speed: FloatArray
     wheel_slip: FloatArray
+    wheel_force: FloatArray
     ball_position: FloatArray
     ball_velocity: FloatArray
     last_touch: str | None = None

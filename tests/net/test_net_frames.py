@@ -105,7 +105,8 @@ def test_the_truth_frame_has_every_robot_and_the_ball_exactly(config) -> None:  
     velocity = np.array([[-0.5, 0.25 * k, 7.0] for k in range(6)])
     wheels = np.zeros((6, 2))
     ball, ball_velocity = np.array([0.3, -0.2]), np.array([-1.5, 0.75])
-    snapshot = Snapshot(1.25, IDS, pose, velocity, wheels, np.zeros((6, 2, 2)), ball, ball_velocity)
+    zeros = np.zeros((6, 2, 2))
+    snapshot = Snapshot(1.25, IDS, pose, velocity, wheels, zeros, zeros, ball, ball_velocity)
     data = FrameWriter(IDS, Colours(), config.field).truth(75, snapshot, {"home": 0, "away": 0})
     env = wire.Environment.FromString(data)
     home3 = env.frame.robots_blue[2]

@@ -1,8 +1,10 @@
-"""Robots on their wheels: traction-limited acceleration, turning grip, speed loops, wheel slip.
+"""Robots on their wheels: traction-limited acceleration, turning grip, speed loops, wheel slip,
+and the losses (rolling resistance, drivetrain friction).
 
 Paper Eq. 17: a wheel's ground force is at most mu N with N = m g / 2, so a robot accelerates at
 most at mu g (4.47 m/s^2 with mu = 0.456) and turns on a radius rho without sliding only below
-sqrt(mu g rho).
+sqrt(mu g rho). The ideal drive's figures are tested without losses (``LOSSLESS``); the losses'
+own figures with the default config.
 """
 
 from __future__ import annotations
@@ -18,6 +20,11 @@ from mirosot_sim.config.schema import Config
 from mirosot_sim.physics import World
 
 CONFIG = default_config()
+LOSSLESS = dataclasses.replace(
+    CONFIG,
+    robot=dataclasses.replace(CONFIG.robot, rolling_resistance=0.0),
+    motor=dataclasses.replace(CONFIG.motor, drivetrain_friction_nm=0.0),
+)
 MU_G = CONFIG.robot.ground_friction * CONFIG.physics.gravity_mps2  # 4.47 m/s^2
 TRACK = CONFIG.robot.wheel_track_m
 DT = CONFIG.physics.physics_dt_s
@@ -45,7 +52,7 @@ def accelerations(world: World, steps: int) -> tuple[np.ndarray, np.ndarray]:
 
 def test_full_throttle_from_rest_is_traction_limited() -> None:
     """Default motor: stall force 3 N per wheel > mu m g / 2 = 1.34 N, so the wheels spin."""
-    world = one_robot()
+    world = one_robot(LOSSLESS)
     world.set_motor_commands([[1.0, 1.0]])
     acc, slip = accelerations(world, 60)  # 0.25 s
     assert acc.max() <= 1.02 * MU_G
@@ -68,8 +75,8 @@ def test_full_throttle_through_the_speed_loop_is_traction_limited() -> None:
 
 def test_a_weak_motor_accelerates_below_mu_g_without_slipping() -> None:
     """Stall force 1 N per wheel < 1.34 N: motor-limited, a = 2 F / (m + 2 m_w) at most."""
-    motor = dataclasses.replace(CONFIG.motor, stall_torque_nm=0.02)
-    world = one_robot(dataclasses.replace(CONFIG, motor=motor))
+    motor = dataclasses.replace(LOSSLESS.motor, stall_torque_nm=0.02)
+    world = one_robot(dataclasses.replace(LOSSLESS, motor=motor))
     world.set_motor_commands([[1.0, 1.0]])
     acc, slip = accelerations(world, 60)
     bound = 2 * 1.0 / (CONFIG.robot.mass_kg + 2 * 0.05)  # 2.86 m/s^2
@@ -79,7 +86,7 @@ def test_a_weak_motor_accelerates_below_mu_g_without_slipping() -> None:
 
 
 def test_speed_loop_reaches_and_holds_its_set_points() -> None:
-    world = one_robot()
+    world = one_robot(LOSSLESS)
     world.set_wheel_targets([[1.0, 1.0]])
     for _ in range(60):  # 1 s
         world.step_tick()
@@ -129,7 +136,7 @@ def test_turn_grips_below_and_slides_above_the_friction_limit(radius: float) -> 
 
 
 def test_placed_moving_robot_rolls_on_at_its_speed() -> None:
-    world = World(CONFIG, ["home1"])
+    world = World(LOSSLESS, ["home1"])
     world.place_ball(0.6, 0.5)
     world.place_robot("home1", 0.0, 0.0, math.pi / 2, vx=0.0, vy=0.8, omega=0.0)
     s = world.snapshot()

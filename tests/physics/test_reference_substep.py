@@ -6,15 +6,11 @@ direct motor commands), and at every substep the reference is given the same inp
 state row, its wheel speeds, its set-points or commands, and the solver's answer) and must give
 the same outputs.
 
-Tolerances. What the fast path hands to the solver (the probes' rows, which carry the speed
-loop's command and the grip target) must match to 1e-12. What it computes from the solver's
-answer cannot: the longitudinal force is read from a probe whose angular velocity (about w*/arm,
-up to 2.5 rad/s) changed by about 1e-7 rad/s, in a matrix product whose terms reach
-``I_p / (arm dt) * w*/arm`` (about 4e7 N) and cancel to about 1 N. The fast path's force is
-therefore exact to a few ulp of 4e7 N, about 1e-8 N (8 significant digits, as the module says),
-and the command and wheel speed computed with it inherit that. Those are compared at that
-resolution, :data:`READBACK_N`, which still catches any error in the physics (a wrong mass,
-mobility or time factor moves the force by 1e-4 N or more).
+Tolerances. What the fast path hands to the solver (the probes' rows: the heading and the wheels'
+free speeds) must match to 1e-12. What it computes from the solver's answer (the wheel's speed
+is its probe's anchor speed, the force the speed it lost times its mass over dt) matches to
+:data:`READBACK_N`, a few ulp of the terms involved; any error in the physics (a wrong mass,
+mode or time factor) moves the force by 1e-4 N or more.
 """
 
 from __future__ import annotations
@@ -32,7 +28,6 @@ from mirosot_sim.physics import World
 from mirosot_sim.physics.bodyio import OMEGA
 from mirosot_sim.physics.robot import (
     PROBE_ARM_M,
-    PROBE_MASS_RATIO,
     ReferenceSubstep,
     RobotFleet,
     reference_substep,
@@ -43,17 +38,9 @@ FloatArray = npt.NDArray[np.float64]
 CONFIG = default_config()
 MATCH_S = 12.0
 SOLVER_INPUT_TOL = 1e-12
-#: Resolution (N) of the fast path's force read-back: 8 ulp of the largest term it cancels.
-READBACK_N = (
-    8.0
-    * np.finfo(float).eps
-    * PROBE_MASS_RATIO
-    * CONFIG.robot.mass_kg
-    * PROBE_ARM_M
-    / CONFIG.physics.physics_dt_s
-    * CONFIG.robot.max_wheel_speed_mps
-    / PROBE_ARM_M
-)
+#: Resolution (N) of the force read-back: a wheel's force is ``d (free - w') / dt`` with speeds
+#: up to 3 m/s and ``d / dt`` up to 43 kg/s: 64 ulp of 3 m/s times that.
+READBACK_N = 64.0 * np.finfo(float).eps * 3.0 * 43.0
 
 
 class SubstepComparison:
@@ -82,24 +69,31 @@ class SubstepComparison:
         self.max_readback_gap_n = 0.0
         self.traction: list[float] = []
         self.substeps = 0
+        self.modes = {True: 0, False: 0}
         rows: FloatArray = np.zeros(0)
         wheels: FloatArray = np.zeros(0)
+        forces: FloatArray = np.zeros(0)
         written: FloatArray = np.zeros(0)
 
         def pre_step() -> None:
-            nonlocal rows, wheels, written
-            rows, wheels = fleet.robot_rows, fleet.wheel_speeds
+            nonlocal rows, wheels, forces, written
+            rows, wheels, forces = fleet.robot_rows, fleet.wheel_speeds, fleet.ground_forces
             fast_pre()
             written = fleet.probe_rows
 
         def post_step() -> None:
             fast_post()
-            self.compare(rows, wheels, written, fleet.probe_rows)
+            self.compare(rows, wheels, forces, written, fleet.probe_rows)
 
         world._pre_step, world._post_step = pre_step, post_step
 
     def compare(
-        self, rows: FloatArray, wheels: FloatArray, written: FloatArray, after: FloatArray
+        self,
+        rows: FloatArray,
+        wheels: FloatArray,
+        forces: FloatArray,
+        written: FloatArray,
+        after: FloatArray,
     ) -> None:
         fleet = self.fleet
         force, command, speed = fleet.ground_forces, fleet.motor_commands, fleet.wheel_speeds
@@ -117,7 +111,7 @@ class SubstepComparison:
             drive = {"set_points": self.set_points[i]} if self.set_points is not None else {}
             if self.commands is not None:
                 drive = {"commands": self.commands[i]}
-            ref = reference_substep(fleet, rows[i], wheels[i], solve, **drive)
+            ref = reference_substep(fleet, rows[i], wheels[i], forces[i], solve, **drive)
             self.record(ref, written[i], force[i], command[i], speed[i])
         self.substeps += 1
 
@@ -138,6 +132,8 @@ class SubstepComparison:
         for f, (fx, fy) in zip(ref.ground_force_n, ref.ground_force_xy_n, strict=True):
             self.max_readback_gap_n = max(self.max_readback_gap_n, abs(f - (fx * c + fy * s)))
         self.traction.extend(ref.traction_used)
+        for sat in ref.saturated:
+            self.modes[sat] += 1
 
 
 def _gap(a: object, b: FloatArray) -> float:
@@ -151,13 +147,15 @@ def test_fast_substep_matches_the_reference_over_a_match() -> None:
         match.tick()
     assert check.substeps == round(MATCH_S * CONFIG.physics.physics_rate_hz)  # 2880
     d = check.max_diff
-    assert d["solver input"] <= SOLVER_INPUT_TOL  # measured 2.7e-15
-    assert d["force"] <= READBACK_N  # measured 5.2e-9 N; READBACK_N is 6.4e-8 N
-    assert d["command"] <= READBACK_N  # measured 1.3e-9
-    assert d["wheel speed"] <= READBACK_N  # measured 5.1e-10 m/s
-    # The force read from the probe's turn is the impulse's component along the heading: the
-    # probe's push (its linear velocity) gives the same within the read-back's resolution.
-    assert check.max_readback_gap_n <= READBACK_N
+    assert d["solver input"] <= SOLVER_INPUT_TOL  # measured 8.9e-16
+    assert d["force"] <= READBACK_N  # measured 4.7e-15 N; READBACK_N is 1.8e-12 N
+    assert d["command"] <= READBACK_N  # measured 5.3e-15
+    assert d["wheel speed"] <= READBACK_N  # measured 4.4e-16 m/s
+    # The longitudinal force from the speed the wheel lost is the impulse's component along the
+    # heading: the probe's push (its linear momentum) gives the same.
+    assert check.max_readback_gap_n <= 1e-9  # measured 2.3e-14 N
+    # both modes occur: the loop linear (tracking, mostly) and saturated (hard accelerations)
+    assert check.modes[True] > 0 and check.modes[False] > 0  # measured 79 and 34481
     # Traction: never above mu N (a circle: longitudinal and lateral together), and reached
     # (the wheel skids) in a good part of a match's wheel-substeps.
     traction = np.array(check.traction)
@@ -191,38 +189,33 @@ def test_fast_substep_matches_the_reference_under_direct_commands() -> None:
 
 def test_reference_wheel_physics_in_one_gripping_step() -> None:
     """The reference on its own: a robot at rest, both wheels asked for 1 m/s, a solver that
-    gives the grip force. The drive's impulse splits between wheel and robot by their masses."""
+    makes them grip. The drive's impulse splits between wheel and robot by their masses."""
     fleet = RobotFleet(CONFIG, 1)
-    m = fleet.motor
+    m, c = fleet.motor, fleet.coupling
     dt = fleet.dt
-    probe_mass = PROBE_MASS_RATIO * fleet.mass
+    half_mass = fleet.mass / 2.0  # both wheels alike: no yaw, half the robot each
 
     def grip(rows: tuple[tuple[float, ...], ...]) -> list[list[float]]:
-        # the probe's anchor moved at w*; the robot's contact point reaches it: impulse m/2 w*
+        # the wheel (mass d_s, at its free speed) and the robot's contact point (at rest) meet
         out = []
         for row in rows:
-            w_star = -row[OMEGA] * PROBE_ARM_M
-            impulse = fleet.mass / 2.0 * w_star  # both wheels alike: no yaw, half the mass each
-            omega = row[OMEGA] + PROBE_ARM_M * impulse / (probe_mass * PROBE_ARM_M**2)
-            out.append([row[0], 0.0, 0.0, -impulse / probe_mass, 0.0, omega])
+            free = -row[OMEGA] * PROBE_ARM_M
+            v = c.saturated_mass_kg * free / (c.saturated_mass_kg + half_mass)
+            impulse = half_mass * v
+            out.append([row[0], 0.0, 0.0, -impulse / fleet.probe_mass, 0.0, -v / PROBE_ARM_M])
         return out
 
-    ref = reference_substep(fleet, [0.0] * 6, [0.0, 0.0], grip, set_points=[1.0, 1.0])
-    u = min(m.feed_forward_per_mps + m.loop_gain_per_mps, 1.0)  # 10.3: saturated
-    assert ref.predicted_command == (u, u)
-    # w* from m_w w* = dt (F_s u - c w*) - (m/2) w*  (wheel at rest, robot at rest)
-    w_star = (
-        dt
-        * m.stall_force_n
-        * u
-        / (m.equivalent_mass_kg + dt * m.damping_n_per_mps + fleet.mass / 2)
-    )
-    assert ref.target_speed_mps[0] == ref.target_speed_mps[1]
-    assert abs(ref.target_speed_mps[0] - w_star) < 1e-15  # 0.0353 m/s
-    assert (
-        abs(ref.ground_force_n[0] - fleet.mass / 2 * w_star / dt) < READBACK_N
-    )  # 2.54 N: beyond mu N
-    assert abs(ref.wheel_speed_mps[0] - w_star) < 1e-10  # it gripped (the probe's 8 digits)
-    assert abs(ref.body_force_n[0] - fleet.mass * w_star / dt) < 2 * READBACK_N
+    ref = reference_substep(fleet, [0.0] * 6, [0.0, 0.0], [0.0, 0.0], grip, set_points=[1.0, 1.0])
+    # the loop's command at 1 m/s from rest: 10.3 (u_ff + K) less what the wheel would gain,
+    # beyond 1: the motor saturates, and the wheel is m_w + dt c in the solve
+    assert ref.saturated == (True, True) and ref.command == (1.0, 1.0)
+    free = dt * m.stall_force_n / c.saturated_mass_kg  # 0.231 m/s (the loss takes 1e-4 less)
+    loss = c.loss_impulse_ns / c.saturated_mass_kg
+    assert ref.free_speed_mps[0] == ref.free_speed_mps[1]
+    assert abs(ref.free_speed_mps[0] - (free - loss)) < 1e-15
+    v = c.saturated_mass_kg * (free - loss) / (c.saturated_mass_kg + half_mass)  # 0.0353 m/s
+    assert abs(ref.wheel_speed_mps[0] - v) < 1e-15
+    assert abs(ref.ground_force_n[0] - half_mass * v / dt) < READBACK_N  # 2.54 N: beyond mu N
+    assert abs(ref.body_force_n[0] - fleet.mass * v / dt) < 2 * READBACK_N
     assert ref.body_torque_nm == 0.0
     assert ref.traction_used[0] > 1.0  # this solver ignored the cap: the reference shows it

@@ -1,4 +1,4 @@
-"""The DC motor, speed loop and semi-implicit wheel coupling of control/motor.py (pure numpy)."""
+"""The DC motor, speed loop and the wheel coupling of control/motor.py (pure numpy)."""
 
 from __future__ import annotations
 
@@ -63,25 +63,37 @@ def test_mobility_of_a_cube_robot_at_its_wheels() -> None:
     assert diff == pytest.approx(np.array([-1.0, 1.0]) * TRACK**2 / (2.0 * MOMENT))
 
 
+def _loop_step(c: WheelCoupling, w: float, off: float, force: float) -> tuple[float, bool]:
+    """One substep of a wheel under its speed loop at a known ground force: the mode from the
+    predicted command, the free speed, then the ground's impulse (as the solver applies it)."""
+    a_w, a_off, a_f = c.loop_row
+    raw = a_w * w + a_off * off + a_f * force
+    u = min(max(raw, -1.0), 1.0)
+    saturated = u != raw
+    free = c.free_speed(w, u if saturated else off, saturated)
+    d = c.saturated_mass_kg if saturated else c.loop_mass_kg
+    return free - DT * force / d, saturated
+
+
 def test_implicit_speed_loop_holds_a_slipping_wheel_where_the_explicit_loop_oscillates() -> None:
     """A wheel slipping at a constant ground force mu N (robot against a wall), set-point 1 m/s.
 
     Explicit, the loop multiplies the speed error by 1 - dt K F_stall / (m_w + dt c) = -1.3 per
-    step at K = 10; the implicit loop with the clip (WheelCoupling, stage 2) settles at the P
-    loop's steady state under load, w = (F_stall off - F) / (F_stall K + c).
+    step at K = 10; implicit (the wheel is m_w + dt c + dt F_stall K in the solve while the loop
+    is linear) it settles at the P loop's steady state under load,
+    w = (F_stall off - F) / (F_stall K + c).
     """
-    c = WheelCoupling.build(MOTOR, MASS, MOMENT, TRACK, DT)
+    c = WheelCoupling.build(MOTOR, DT)  # no losses
     k, f = MOTOR.loop_gain_per_mps, 1.342
     assert 1.0 - DT * k * 3.0 / (0.05 + DT * 1.0) < -1.0
-    off = MOTOR.loop_offset(1.0)
+    off = float(MOTOR.loop_offset(1.0))
     w_exp = w_imp = 0.0
-    tail_exp, tail_imp = [], []
+    tail_exp, tail_imp, modes = [], [], []
     for n in range(240):
         u = MOTOR.command(1.0, w_exp)
         w_exp = float(MOTOR.step_speed(w_exp, u, f, DT))
-        raw = off - k * (c.loop_w * w_imp + c.loop_off * off - c.loop_f * f)
-        u = float(np.clip(raw, -1.0, 1.0))
-        w_imp = c.speed_w * w_imp + c.speed_u * u - c.speed_f * f
+        w_imp, saturated = _loop_step(c, w_imp, off, f)
+        modes.append(saturated)
         if n >= 200:
             tail_exp.append(w_exp)
             tail_imp.append(w_imp)
@@ -90,61 +102,42 @@ def test_implicit_speed_loop_holds_a_slipping_wheel_where_the_explicit_loop_osci
     steady = (3.0 * off - f) / (3.0 * k + MOTOR.damping_n_per_mps)
     assert tail_imp[-1] == pytest.approx(steady)
     assert 0.9 < steady < 1.0  # the P loop's droop under load: 4 cm/s
+    assert modes[0] and not modes[-1]  # saturated from rest, linear when it holds
 
 
-def _grip_step(
-    coupling: WheelCoupling, w: np.ndarray, v: float, omega: float, u: np.ndarray, load: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, float, float]:
-    """One step with an ideal gripping solver: the contacts reach the target exactly."""
-    x = np.concatenate([w, [v, omega], u])
-    target = x @ coupling.target_matrix
-    contact = np.array([v - omega * TRACK / 2, v + omega * TRACK / 2])
-    force = load @ (target - contact) / DT
-    w_new = coupling.speed_w * w + coupling.speed_u * u - coupling.speed_f * force
-    v_new = float(target.mean())
-    omega_new = float((target[1] - target[0]) / TRACK)
-    return w_new, target, v_new, omega_new
+def test_predicted_mode_is_the_implicit_loop_at_an_unchanged_force() -> None:
+    """In the linear mode the wheel's new speed w' satisfies u = off - K w' exactly when the
+    force is the one predicted (last substep's): the prediction is the implicit loop."""
+    c = WheelCoupling.build(MOTOR, DT)
+    k = MOTOR.loop_gain_per_mps
+    for w, w_set, force in [(0.5, 0.55, 0.2), (1.0, 0.98, -0.4), (-0.3, -0.31, 0.05)]:
+        off = float(MOTOR.loop_offset(w_set))
+        a_w, a_off, a_f = c.loop_row
+        raw = a_w * w + a_off * off + a_f * force
+        assert abs(raw) < 1.0  # linear
+        w_new, saturated = _loop_step(c, w, off, force)
+        assert not saturated
+        assert raw == pytest.approx(off - k * w_new, abs=1e-12)
+        # and the wheel obeys its motor: (m_w + dt c) w' = m_w w + dt (F_stall u - F)
+        lhs = c.saturated_mass_kg * w_new
+        rhs = MOTOR.equivalent_mass_kg * w + DT * (MOTOR.stall_force_n * raw - force)
+        assert lhs == pytest.approx(rhs, abs=1e-12)
 
 
-def test_semi_implicit_coupling_is_consistent_with_a_gripping_solver() -> None:
-    c = WheelCoupling.build(MOTOR, MASS, MOMENT, TRACK, DT)
-    load = np.linalg.inv(robot_wheel_mobility(MASS, MOMENT, TRACK))
-    w, v, omega = np.array([0.3, 0.5]), 0.4, 3.0
-    u = np.array([0.7, -0.2])
-    w_new, target, _, _ = _grip_step(c, w, v, omega, u, load)
-    # The wheel's own Newton update lands exactly on the speed the solver was told to reach.
-    assert w_new == pytest.approx(target, abs=1e-12)
-
-
-@pytest.mark.parametrize("load_factor", [0.5, 1.0, 1.5, 1.9])
-def test_semi_implicit_coupling_is_stable_where_explicit_coupling_diverges(
-    load_factor: float,
-) -> None:
-    """Loads from half to twice the estimate (the robot pushing the ball or another free robot).
-
-    A constant command 0.4 accelerates the robot to the motor's steady state, 0.4 * 3 m/s. The
-    gap between the wheel and the speed the solver was told to reach (what the prediction missed)
-    is multiplied by (M_est - M)/(M_est + m_w) (at most 0.77 here) per step: it stays small and
-    vanishes as the acceleration does. With explicit coupling (target = the wheel's current
-    speed) it is multiplied by -M/m_w = -3 to -11 per step.
-    """
-    c = WheelCoupling.build(MOTOR, MASS, MOMENT, TRACK, DT)
-    load = load_factor * np.linalg.inv(robot_wheel_mobility(MASS, MOMENT, TRACK))
-    u = np.array([0.4, 0.4])
-    w, v, omega = np.zeros(2), 0.0, 0.0
-    gaps = []
-    for _ in range(2400):  # 10 s
-        w, target, v, omega = _grip_step(c, w, v, omega, u, load)
-        gaps.append(float(np.abs(w - target).max()))
-    assert max(gaps) < 0.08
-    assert gaps[-1] < 1e-6
-    assert w == pytest.approx(np.full(2, 1.2), abs=1e-4)
-
-    m_w = MOTOR.equivalent_mass_kg
-    w, v, gaps = np.array([0.01, 0.01]), np.zeros(2), []
-    for _ in range(20):
-        force = load @ (w - v) / DT  # the solver makes the contact reach w: v' = w
-        v = w.copy()
-        w = w + DT * (MOTOR.drive_force(u, w) - force) / m_w
-        gaps.append(float(np.abs(w - v).max()))
-    assert gaps[-1] > 1e6 * gaps[0]
+def test_losses_slow_the_wheel_but_never_reverse_it() -> None:
+    """The losses' impulse comes out of the free momentum, never past zero (static friction)."""
+    loss_force = 0.144  # N: about the default rolling resistance and drivetrain friction
+    c = WheelCoupling.build(MOTOR, DT, loss_force)
+    lossless = WheelCoupling.build(MOTOR, DT)
+    assert c.loss_impulse_ns == pytest.approx(DT * loss_force)
+    d = c.saturated_mass_kg
+    # a rolling wheel, no command: it loses dt F_loss / d of speed per substep beyond the damping
+    gap = lossless.free_speed(1.0, 0.0, True) - c.free_speed(1.0, 0.0, True)
+    assert gap == pytest.approx(DT * loss_force / d)
+    assert -lossless.free_speed(-1.0, 0.0, True) + c.free_speed(-1.0, 0.0, True) == gap
+    # a slow wheel whose momentum is below the loss's impulse stops, in either direction
+    slow = 0.5 * DT * loss_force / MOTOR.equivalent_mass_kg
+    assert c.free_speed(slow, 0.0, True) == 0.0
+    assert c.free_speed(-slow, 0.0, True) == 0.0
+    # a command too weak to beat the friction does not turn a wheel at rest
+    assert c.free_speed(0.0, 0.5 * loss_force / MOTOR.stall_force_n, True) == 0.0
