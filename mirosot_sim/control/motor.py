@@ -125,57 +125,58 @@ class WheelCoupling:
     wheel's surface does and carries the wheel's inertia, so pymunk's solver finds the ground
     force, the wheel's and the robot's new speeds together, with every other contact (a robot
     pushing, a wall), and caps the force at ``mu N``: the force then opposes the contact point's
-    slip, as Coulomb says, whatever else loads the robot.
+    slip relative to the wheel, as Coulomb says, whatever else loads the robot.
 
     Per substep, with ``w`` the wheel's surface speed and ``F`` the ground force on the robot
-    (the ground pushes the wheel back by as much):
+    (the ground pushes the wheel back by as much), the wheel obeys its motor with the back-EMF
+    ``c`` implicit: ``(m_w + dt c) w' = m_w w + dt F_stall u - dt F``. So in the solve the wheel
+    is a mass ``d = m_w + dt c`` moving at its *free speed* ``(m_w w + dt F_stall u) / d`` when
+    the step starts, and the solver's impulse ``-dt F`` brings it to ``w'``.
 
-    - saturated motor (command ``u = +-1``, or a direct command):
-      ``(m_w + dt c) w' = m_w w + dt F_stall u - dt F`` (back-EMF ``c`` implicit);
-    - speed loop in its linear range (``u = off - K w'``, ``off = (u_ff/w + K) w_set``):
-      ``(m_w + dt c + dt F_stall K) w' = m_w w + dt F_stall off - dt F``: the loop is implicit
-      too, so a slipping wheel cannot make it oscillate (explicit, it does above K = 8.7).
-
-    Either way the wheel is a mass ``d`` (the mode's left-hand factor) moving at a *free speed*
-    ``(m_w w + dt F_stall x) / d`` when the step starts (``x`` the command or the offset), and
-    the solver's impulse ``-dt F`` brings it to ``w'``. The probe is given that mass and that
-    speed. Which mode applies is predicted from the previous substep's force (the unclipped
-    command ``off - K w'`` with ``F`` as last time), and the losses below take their impulse out
-    of the free momentum first, never past zero (static friction).
+    The command. The proportional speed loop ``u = clip(off - K w')`` (``off = (u_ff/w + K)
+    w_set``) is evaluated implicitly at the speed ``w'`` the wheel will reach, under the ground
+    force of the previous substep: ``u = clip(off - K w_u)`` with
+    ``(d + dt F_stall K) w_u = m_w w + dt F_stall off - dt F_prev``. Explicit (at ``w``) the
+    loop multiplies a slipping wheel's speed error by ``1 - dt K F_stall / d = -1.3`` per step
+    at K = 10 and oscillates; implicit it settles, and it is exact whenever the force is steady
+    (a wheel skidding at ``mu N``, or cruising). A change of load reaches the loop one substep
+    late (a digital loop's sample), and the lag's feedback, at most ``dt F_stall K / (d + dt
+    F_stall K)`` = 0.70 per substep, dies out. The clip keeps a saturated motor exact.
 
     Losses (both zero-able): rolling resistance ``c_rr N`` (``N = m g / 2`` per wheel) and the
-    drivetrain's Coulomb friction ``tau_f / r``, both opposing the wheel's rotation.
+    drivetrain's Coulomb friction ``tau_f / r``, both opposing the wheel's rotation; their
+    impulse comes out of the free momentum, never past zero (static friction).
     """
 
-    saturated_mass_kg: float  # m_w + dt c: the wheel in the solve while its motor saturates
-    loop_mass_kg: float  # m_w + dt c + dt F_stall K: ... while the speed loop is linear
+    solve_mass_kg: float  # m_w + dt c: the wheel in the solve
     wheel_mass_kg: float  # m_w
     drive_impulse_ns: float  # dt F_stall: impulse of a unit command in one substep
     loss_impulse_ns: float  # dt (c_rr N + tau_f / r): impulse of the losses in one substep
     loop_row: tuple[float, float, float]  # unclipped command = a_w w + a_off off + a_f F_prev
 
     @classmethod
-    def build(
-        cls, motor: WheelMotor, dt: float, loss_force_n: float = 0.0
-    ) -> WheelCoupling:
+    def build(cls, motor: WheelMotor, dt: float, loss_force_n: float = 0.0) -> WheelCoupling:
         m_w, f_s, k = motor.equivalent_mass_kg, motor.stall_force_n, motor.loop_gain_per_mps
-        d_s = m_w + dt * motor.damping_n_per_mps
-        d_u = d_s + dt * f_s * k
-        # off - K w_u with w_u = (m_w w + dt F_stall off - dt F) / d_u
+        d = m_w + dt * motor.damping_n_per_mps
+        d_u = d + dt * f_s * k
+        # off - K w_u with w_u = (m_w w + dt F_stall off - dt F_prev) / d_u
         loop_row = (-k * m_w / d_u, 1.0 - k * dt * f_s / d_u, k * dt / d_u)
         return cls(
-            saturated_mass_kg=d_s,
-            loop_mass_kg=d_u,
+            solve_mass_kg=d,
             wheel_mass_kg=m_w,
             drive_impulse_ns=dt * f_s,
             loss_impulse_ns=dt * loss_force_n,
             loop_row=loop_row,
         )
 
-    def free_speed(self, w: float, x: float, saturated: bool) -> float:
-        """The wheel's free speed (m/s) in one substep: after the drive and the losses, before
-        the ground (``x``: the command if ``saturated``, else the loop's offset)."""
-        d = self.saturated_mass_kg if saturated else self.loop_mass_kg
-        p = self.wheel_mass_kg * w + self.drive_impulse_ns * x
+    def command(self, w: float, offset: float, last_force: float) -> float:
+        """The speed loop's command (in [-1, 1]) for a substep: see the class's docstring."""
+        a_w, a_off, a_f = self.loop_row
+        return min(max(a_w * w + a_off * offset + a_f * last_force, -1.0), 1.0)
+
+    def free_speed(self, w: float, u: float) -> float:
+        """The wheel's free speed (m/s) in one substep under command ``u``: after the drive and
+        the losses, before the ground."""
+        p = self.wheel_mass_kg * w + self.drive_impulse_ns * u
         loss = min(abs(p), self.loss_impulse_ns)
-        return (p - math.copysign(loss, p)) / d
+        return (p - math.copysign(loss, p)) / self.solve_mass_kg

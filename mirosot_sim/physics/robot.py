@@ -16,26 +16,25 @@ ground holds the wheel laterally) and with the wheel's inertia in rotation: its 
 ``PROBE_ARM_M`` from its centre across the heading (local (0, arm), the probe turned to the
 robot's heading during the solve), so turning the probe at ``-w/arm`` moves the anchor at the
 wheel's surface speed ``w`` along the heading, and its moment ``d arm^2`` makes the anchor a
-mass ``d`` along the heading: the wheel's equivalent mass in the step (see
-:class:`mirosot_sim.control.motor.WheelCoupling`: ``m_w + dt c``, plus ``dt F_stall K`` while
-the speed loop is linear). Every substep the probe is given the wheel's *free speed* (after the
-motor's drive and the losses, before the ground); pymunk solves the wheels, the robots and all
-contacts together; the wheel's new speed is the probe's anchor speed, ``-arm * omega``, and the
-longitudinal ground force ``d (free - w') / dt``. Since the wheel is inside the solve, the force
+mass ``d`` along the heading: the wheel's equivalent mass in the step, ``m_w + dt c`` (see
+:class:`mirosot_sim.control.motor.WheelCoupling`). Every substep the speed loop gives the
+command, and the probe is given the wheel's *free speed* (after the motor's drive and the
+losses, before the ground); pymunk solves the wheels, the robots and all contacts together; the
+wheel's new speed is the probe's anchor speed, ``-arm * omega``, and the longitudinal ground
+force ``d (free - w') / dt``. Since the wheel is inside the solve, the force
 opposes the contact point's slip relative to the wheel (Coulomb) whatever else pushes the robot.
 The probe's push (its linear momentum, zero before the step) is the whole ground force, lateral
 part included, read only for snapshots (:attr:`RobotFleet.wheel_forces`).
 
-A probe's moment is changed (a pymunk call) only when its wheel changes mode, which the speed
-loop's predicted command decides each substep. Every number here is per substep and vectorised
-over the N robots' 2N wheels (left, right): a substep is about 15 numpy calls on small arrays.
+Every number here is per substep and vectorised over the N robots' 2N wheels (left, right): a
+substep is 8 numpy calls on small arrays, three of them matrix products with constant matrices.
 
 The state buffer this module reads and writes is the world's batched body array: one row
 ``[angle, x, y, vx, vy, omega]`` per body, the N robots first, then the ball, then the 2N probes
 (robot i's left and right), then the static body.
 
 :func:`reference_substep` is the same substep for one robot in plain Python, wheel by wheel, as
-the physics reads (mode, free speed, the solver's friction-limited force, wheel, body); the
+the physics reads (command, free speed, the solver's friction-limited force, wheel, body); the
 tests hold the fast path to it at every substep of a match.
 """
 
@@ -55,7 +54,6 @@ from mirosot_sim.control.motor import WheelCoupling, WheelMotor
 from mirosot_sim.physics.bodyio import ANGLE, OMEGA, STATE_COLUMNS, VX, VY, X, Y
 
 FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 
 #: Probe mass / robot mass: heavy enough that a probe's anchor moves by 1e-5 of the ground
 #: force's impulse across the heading (the wheel's lateral grip) and along it.
@@ -65,13 +63,15 @@ PROBE_ARM_M = 1.0
 
 # Rows of the work array Z (features x robots, so that every feature is a contiguous row): the
 # wheels' surface speeds, the speed loops' offsets (u_ff/w + K) w_set, the longitudinal ground
-# forces of the last substep, the heading during the solve, the wheels' free speeds.
+# forces of the last substep, the motor commands, the heading during the solve, the wheels'
+# free speeds. Each matrix product reads rows before the ones it writes.
 _W = slice(0, 2)
 _OFFSET = slice(2, 4)
 _F = slice(4, 6)
-_THETA = 6
-_FREE = slice(7, 9)
-_Z_ROWS = 9
+_U = slice(6, 8)
+_THETA = 8
+_FREE = slice(9, 11)
+_Z_ROWS = 11
 
 
 def _clip_min_max(x: FloatArray, low: FloatArray, high: FloatArray, out: FloatArray) -> FloatArray:
@@ -147,7 +147,7 @@ class RobotFleet:
         self.joints: list[pymunk.PivotJoint] = []
         for body in self.bodies:
             for side in (1.0, -1.0):  # left wheel at +y in the robot's frame, then right
-                probe = pymunk.Body(self.probe_mass, c.loop_mass_kg * PROBE_ARM_M**2)
+                probe = pymunk.Body(self.probe_mass, c.solve_mass_kg * PROBE_ARM_M**2)
                 joint = pymunk.PivotJoint(
                     body, probe, (0.0, side * self.half_track), (0.0, PROBE_ARM_M)
                 )
@@ -160,7 +160,7 @@ class RobotFleet:
         self._z = np.zeros((_Z_ROWS, n))
         z = self._z
         self._zt = z.T
-        self._zw, self._zoff, self._zf = z[_W], z[_OFFSET], z[_F]
+        self._zw, self._zoff, self._zf, self._zu = z[_W], z[_OFFSET], z[_F], z[_U]
         self._ztheta, self._zfree = z[_THETA], z[_FREE]
         self._zw_t = self._zw.T
         self._clip = clip_function()  # the motor commands' clip to [-1, 1], one call
@@ -173,40 +173,24 @@ class RobotFleet:
         self._e_theta = np.zeros(STATE_COLUMNS)
         self._e_theta[ANGLE] = 1.0
         self._e_theta[OMEGA] = self.dt
+        self._direct = False  # True: commands set by set_motor_commands, no speed loop
+        # The speed loop's unclipped command from [w, off, F_prev], and the free speed from
+        # [w, off, F, u] (rows out).
         a_w, a_off, a_f = c.loop_row
-        self._loop_matrix = np.zeros((2, _F.stop))  # [w, off, F] -> unclipped command
+        self._loop_matrix = np.zeros((2, _F.stop))
+        self._free_matrix = np.zeros((2, _U.stop))
         for wheel in range(2):
             self._loop_matrix[wheel, _W.start + wheel] = a_w
             self._loop_matrix[wheel, _OFFSET.start + wheel] = a_off
             self._loop_matrix[wheel, _F.start + wheel] = a_f
-        self._z_loop = z[0 : _F.stop]
-        self._r = np.zeros((2, n))  # the unclipped command predicted for the substep
-        self._u = np.zeros((2, n))  # ... clipped: the command if the motor saturates
-        self._saturated = np.zeros((2, n), dtype=bool)
-        self._predicted_saturated = np.zeros((2, n), dtype=bool)
-        self._direct = False  # True: commands set by set_motor_commands, no speed loop
-        # Per wheel, for its mode: m_w / d and dt F_stall / d (the free speed's factors), the
-        # losses' speed -+dt F_loss / d, and d / dt (the ground force per m/s the solver took);
-        # rows of one array, chosen from the two modes' columns in one call.
-        d_s, d_u = c.saturated_mass_kg, c.loop_mass_kg
-        self._mode_constants = [
-            np.array(
-                [c.wheel_mass_kg / d, c.drive_impulse_ns / d, -c.loss_impulse_ns / d,
-                 c.loss_impulse_ns / d, d / self.dt]  # fmt: skip
-            )[:, None, None]
-            * np.ones((1, 2, n))
-            for d in (d_u, d_s)
-        ]
-        self._constants = np.zeros((5, 2, n))
-        self._free_w, self._free_x = self._constants[0], self._constants[1]
-        self._minus_loss_speed, self._loss_speed = self._constants[2], self._constants[3]
-        self._mass_per_dt = self._constants[4]
-        self._probe_moment = (d_u * PROBE_ARM_M**2, d_s * PROBE_ARM_M**2)
-        self._mode_key = b""
+            self._free_matrix[wheel, _W.start + wheel] = c.wheel_mass_kg / c.solve_mass_kg
+            self._free_matrix[wheel, _U.start + wheel] = c.drive_impulse_ns / c.solve_mass_kg
+        self._z_loop, self._z_free = z[0 : _F.stop], z[0 : _U.stop]
+        self._loss_speed = np.full((2, n), c.loss_impulse_ns / c.solve_mass_kg)
+        self._minus_loss_speed = -self._loss_speed
         self._lossless = c.loss_impulse_ns == 0.0
         self._scratch = np.zeros((2, n))
-        self._saturated[...] = True  # so that every probe gets its moment below
-        self._set_modes(np.zeros((2, n), dtype=bool))
+        self._mass_per_dt = c.solve_mass_kg / self.dt
         # Probe rows from Z: angle theta' + free dt / arm (it turns back to the heading theta'
         # during the step, since pymunk moves bodies before it solves), omega = -free / arm.
         probe = np.zeros((_Z_ROWS, 2 * STATE_COLUMNS))
@@ -234,63 +218,46 @@ class RobotFleet:
         self._probe_omega_t = self._probe_rows[:, OMEGA::STATE_COLUMNS].T
         self.pre_step, self.post_step = self._substep_functions()
 
-    # --- modes ------------------------------------------------------------------------------------
-    def _set_modes(self, saturated: BoolArray) -> None:
-        """Give each wheel the constants of its mode, and its probe the wheel's mass in it."""
-        for wheel, i in zip(*np.nonzero(saturated != self._saturated), strict=True):
-            self.probes[2 * int(i) + int(wheel)].moment = self._probe_moment[int(saturated[wheel, i])]
-        unsaturated, saturated_constants = self._mode_constants
-        self._constants[...] = np.where(saturated, saturated_constants, unsaturated)
-        self._saturated[...] = saturated
-        self._mode_key = saturated.tobytes()
-
     # --- per substep ------------------------------------------------------------------------------
     def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
         """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
         calls them once each; local names cost less than this object's attributes)."""
-        dot, multiply, add, subtract, not_equal = (
-            np.dot,
-            np.multiply,
-            np.add,
-            np.subtract,
-            np.not_equal,
-        )
-        where, clip, arm = np.where, self._clip, PROBE_ARM_M
+        dot, multiply, subtract, clip, arm = np.dot, np.multiply, np.subtract, self._clip, PROBE_ARM_M
         robots, e_theta, ztheta, zt = self._robots, self._e_theta, self._ztheta, self._zt
-        low, high, r, u, sat = self._minus_one, self._one, self._r, self._u, self._saturated
-        predicted = self._predicted_saturated
-        loop_matrix, z_loop, zoff, zw, zf, zfree = (
-            self._loop_matrix,
-            self._z_loop,
-            self._zoff,
+        low, high, zu, zw, zf, zfree = (
+            self._minus_one,
+            self._one,
+            self._zu,
             self._zw,
             self._zf,
             self._zfree,
         )
-        free_w, free_x, scratch = self._free_w, self._free_x, self._scratch
-        loss, minus_loss, mass_per_dt = self._loss_speed, self._minus_loss_speed, self._mass_per_dt
+        loop_matrix, z_loop, free_matrix, z_free = (
+            self._loop_matrix,
+            self._z_loop,
+            self._free_matrix,
+            self._z_free,
+        )
+        loss, minus_loss, scratch, lossless = (
+            self._loss_speed,
+            self._minus_loss_speed,
+            self._scratch,
+            self._lossless,
+        )
         probe_rows, probe_matrix, probe_omega_t = (
             self._probe_rows,
             self._probe_matrix,
             self._probe_omega_t,
         )
-        lossless = self._lossless
+        mass_per_dt = self._mass_per_dt
 
         def pre_step() -> None:
-            """Each wheel's mode and free speed, and the probes' rows in the state buffer."""
+            """The commands, the wheels' free speeds, and the probes' rows in the state buffer."""
             dot(robots, e_theta, out=ztheta)  # the heading during the solve
-            if self._direct:
-                x = u
-            else:
-                dot(loop_matrix, z_loop, out=r)
-                clip(r, low, high, out=u)
-                not_equal(u, r, out=predicted)
-                if predicted.tobytes() != self._mode_key:
-                    self._set_modes(predicted)
-                x = where(sat, u, zoff)
-            multiply(free_w, zw, out=zfree)
-            multiply(free_x, x, out=scratch)
-            add(zfree, scratch, out=zfree)
+            if not self._direct:
+                dot(loop_matrix, z_loop, out=zu)
+                clip(zu, low, high, out=zu)
+            dot(free_matrix, z_free, out=zfree)
             if not lossless:  # momentum out, never past zero
                 clip(zfree, minus_loss, loss, out=scratch)
                 subtract(zfree, scratch, out=zfree)
@@ -321,10 +288,7 @@ class RobotFleet:
         if u.shape != (self.count, 2):
             raise ValueError(f"motor commands must be ({self.count}, 2), got {u.shape}")
         self._direct = True
-        self._u[:] = np.clip(u, -1.0, 1.0).T
-        self._r[:] = self._u
-        if not self._saturated.all():
-            self._set_modes(np.ones((2, self.count), dtype=bool))
+        self._zu[:] = np.clip(u, -1.0, 1.0).T
 
     @property
     def wheel_speeds(self) -> FloatArray:
@@ -350,16 +314,7 @@ class RobotFleet:
     @property
     def motor_commands(self) -> FloatArray:
         """Motor commands (N, 2) [left, right] in [-1, 1] during the last step; a copy."""
-        if self._direct:
-            return self._u.T.copy()
-        k = self.motor.loop_gain_per_mps
-        linear = np.clip(self._zoff - k * self._zw, -1.0, 1.0)
-        return np.where(self._saturated, self._u, linear).T.copy()
-
-    @property
-    def saturated(self) -> BoolArray:
-        """Whether each wheel's motor saturated (N, 2) in the last step (direct: always)."""
-        return self._saturated.T.copy()
+        return self._zu.T.copy()
 
     @property
     def robot_rows(self) -> FloatArray:
@@ -438,7 +393,6 @@ class ReferenceSubstep:
     """One robot's substep as :func:`reference_substep` computes it; pairs are (left, right)."""
 
     heading_rad: float  # the heading during the solve, theta + omega dt
-    saturated: tuple[bool, bool]  # the mode: the motor saturated (or commanded directly)
     command: tuple[float, float]  # u during the step, in [-1, 1]
     free_speed_mps: tuple[float, float]  # the wheel after drive and losses, before the ground
     probe_rows: tuple[tuple[float, ...], tuple[float, ...]]  # what the solver is given
@@ -470,12 +424,10 @@ def reference_substep(
     robot's frame. The stages, per wheel:
 
     1. heading: pymunk moves the bodies before it solves, so the solve sees theta + omega dt;
-    2. mode: the speed loop's command ``off - K w_u`` at the speed ``w_u`` the wheel would
-       reach in its linear range under last substep's force; beyond [-1, 1] the motor
-       saturates (clipped command, mass ``m_w + dt c``), else the loop is linear (mass
-       ``m_w + dt c + dt F_stall K``, the offset drives); a direct command saturates;
-    3. free speed: the drive's impulse and the wheel's momentum, less the losses' impulse
-       (never past zero), over the mode's mass;
+    2. command: the speed loop, implicit at the speed the wheel reaches under last substep's
+       force, clipped to [-1, 1] (``WheelCoupling.command``); or the direct command, clipped;
+    3. free speed: the wheel's momentum and the drive's impulse, less the losses' impulse
+       (never past zero), over the wheel's mass in the solve, ``m_w + dt c``;
     4. solve: the probe (that mass along the heading) turns at ``-free / arm``; the joint
        drives the contact point and the probe's anchor together, its force capped at mu N;
     5. wheel: the anchor's speed after the step; the ground force from the speed it lost;
@@ -484,48 +436,34 @@ def reference_substep(
     if (set_points is None) == (commands is None):
         raise ValueError("give either set_points or commands")
     m, c, dt, half, arm = fleet.motor, fleet.coupling, fleet.dt, fleet.half_track, PROBE_ARM_M
-    k = m.loop_gain_per_mps
     theta, _, _, _, _, omega = (float(q) for q in robot)
     w = [float(q) for q in wheel_speeds]
     heading = theta + omega * dt  # 1.
 
-    # 2. mode and command
-    saturated, command, drive = [True, True], [0.0, 0.0], [0.0, 0.0]
+    command = [0.0, 0.0]  # 2.
     for i in range(2):
         if set_points is not None:
             s = min(max(float(set_points[i]), -m.max_speed_mps), m.max_speed_mps)
-            off = (m.feed_forward_per_mps + k) * s
-            w_u = (c.wheel_mass_kg * w[i] + c.drive_impulse_ns * off - dt * last_force[i])
-            raw = off - k * w_u / c.loop_mass_kg
-            command[i] = _clip_unit(raw)
-            saturated[i] = command[i] != raw
-            drive[i] = command[i] if saturated[i] else off
+            off = (m.feed_forward_per_mps + m.loop_gain_per_mps) * s
+            command[i] = c.command(w[i], off, float(last_force[i]))
         else:
             assert commands is not None
-            command[i] = drive[i] = _clip_unit(float(commands[i]))
+            command[i] = _clip_unit(float(commands[i]))
 
-    # 3. free speed; 4. the solve
-    free = [c.free_speed(w[i], drive[i], saturated[i]) for i in range(2)]
-    probe_rows = tuple(
+    free = [c.free_speed(w[i], command[i]) for i in range(2)]  # 3.
+    probe_rows = tuple(  # 4.
         (heading + free[i] * dt / arm, 0.0, 0.0, 0.0, 0.0, -free[i] / arm) for i in range(2)
     )
     after = solve(probe_rows)
 
-    # 5. wheels and forces
     speed, force, force_xy, used = [0.0, 0.0], [0.0, 0.0], [(0.0, 0.0)] * 2, [0.0, 0.0]
-    for i in range(2):
-        d = c.saturated_mass_kg if saturated[i] else c.loop_mass_kg
+    for i in range(2):  # 5.
         speed[i] = -arm * float(after[i][OMEGA])
-        force[i] = d * (free[i] - speed[i]) / dt
+        force[i] = c.solve_mass_kg * (free[i] - speed[i]) / dt
         fx = -fleet.probe_mass * float(after[i][VX]) / dt
         fy = -fleet.probe_mass * float(after[i][VY]) / dt
         force_xy[i] = (fx, fy)
         used[i] = math.hypot(fx, fy) / fleet.wheel_force_limit_n
-        if set_points is not None and not saturated[i]:
-            off = (m.feed_forward_per_mps + k) * min(
-                max(float(set_points[i]), -m.max_speed_mps), m.max_speed_mps
-            )
-            command[i] = _clip_unit(off - k * speed[i])
 
     # 6. the body: the left contact point is at +t/2 across the heading, the right at -t/2
     body_x = force_xy[0][0] + force_xy[1][0]
@@ -533,7 +471,6 @@ def reference_substep(
     torque = (force[1] - force[0]) * half  # lateral forces on the wheel axis have no moment
     return ReferenceSubstep(
         heading_rad=heading,
-        saturated=(saturated[0], saturated[1]),
         command=(command[0], command[1]),
         free_speed_mps=(free[0], free[1]),
         probe_rows=(probe_rows[0], probe_rows[1]),

@@ -69,7 +69,7 @@ class SubstepComparison:
         self.max_readback_gap_n = 0.0
         self.traction: list[float] = []
         self.substeps = 0
-        self.modes = {True: 0, False: 0}
+        self.saturated = 0
         rows: FloatArray = np.zeros(0)
         wheels: FloatArray = np.zeros(0)
         forces: FloatArray = np.zeros(0)
@@ -132,8 +132,7 @@ class SubstepComparison:
         for f, (fx, fy) in zip(ref.ground_force_n, ref.ground_force_xy_n, strict=True):
             self.max_readback_gap_n = max(self.max_readback_gap_n, abs(f - (fx * c + fy * s)))
         self.traction.extend(ref.traction_used)
-        for sat in ref.saturated:
-            self.modes[sat] += 1
+        self.saturated += sum(abs(u) == 1.0 for u in ref.command)
 
 
 def _gap(a: object, b: FloatArray) -> float:
@@ -154,8 +153,8 @@ def test_fast_substep_matches_the_reference_over_a_match() -> None:
     # The longitudinal force from the speed the wheel lost is the impulse's component along the
     # heading: the probe's push (its linear momentum) gives the same.
     assert check.max_readback_gap_n <= 1e-9  # measured 2.3e-14 N
-    # both modes occur: the loop linear (tracking, mostly) and saturated (hard accelerations)
-    assert check.modes[True] > 0 and check.modes[False] > 0  # measured 79 and 34481
+    # the speed loop is linear most of the time (tracking) and saturates in hard accelerations
+    assert 0 < check.saturated < 0.1 * 12 * check.substeps
     # Traction: never above mu N (a circle: longitudinal and lateral together), and reached
     # (the wheel skids) in a good part of a match's wheel-substeps.
     traction = np.array(check.traction)
@@ -200,20 +199,20 @@ def test_reference_wheel_physics_in_one_gripping_step() -> None:
         out = []
         for row in rows:
             free = -row[OMEGA] * PROBE_ARM_M
-            v = c.saturated_mass_kg * free / (c.saturated_mass_kg + half_mass)
+            v = c.solve_mass_kg * free / (c.solve_mass_kg + half_mass)
             impulse = half_mass * v
             out.append([row[0], 0.0, 0.0, -impulse / fleet.probe_mass, 0.0, -v / PROBE_ARM_M])
         return out
 
     ref = reference_substep(fleet, [0.0] * 6, [0.0, 0.0], [0.0, 0.0], grip, set_points=[1.0, 1.0])
     # the loop's command at 1 m/s from rest: 10.3 (u_ff + K) less what the wheel would gain,
-    # beyond 1: the motor saturates, and the wheel is m_w + dt c in the solve
-    assert ref.saturated == (True, True) and ref.command == (1.0, 1.0)
-    free = dt * m.stall_force_n / c.saturated_mass_kg  # 0.231 m/s (the loss takes 1e-4 less)
-    loss = c.loss_impulse_ns / c.saturated_mass_kg
+    # beyond 1: the motor saturates
+    assert ref.command == (1.0, 1.0)
+    free = dt * m.stall_force_n / c.solve_mass_kg  # 0.231 m/s (the loss takes 0.011 less)
+    loss = c.loss_impulse_ns / c.solve_mass_kg
     assert ref.free_speed_mps[0] == ref.free_speed_mps[1]
     assert abs(ref.free_speed_mps[0] - (free - loss)) < 1e-15
-    v = c.saturated_mass_kg * (free - loss) / (c.saturated_mass_kg + half_mass)  # 0.0353 m/s
+    v = c.solve_mass_kg * (free - loss) / (c.solve_mass_kg + half_mass)  # 0.0353 m/s
     assert abs(ref.wheel_speed_mps[0] - v) < 1e-15
     assert abs(ref.ground_force_n[0] - half_mass * v / dt) < READBACK_N  # 2.54 N: beyond mu N
     assert abs(ref.body_force_n[0] - fleet.mass * v / dt) < 2 * READBACK_N

@@ -63,25 +63,19 @@ def test_mobility_of_a_cube_robot_at_its_wheels() -> None:
     assert diff == pytest.approx(np.array([-1.0, 1.0]) * TRACK**2 / (2.0 * MOMENT))
 
 
-def _loop_step(c: WheelCoupling, w: float, off: float, force: float) -> tuple[float, bool]:
-    """One substep of a wheel under its speed loop at a known ground force: the mode from the
-    predicted command, the free speed, then the ground's impulse (as the solver applies it)."""
-    a_w, a_off, a_f = c.loop_row
-    raw = a_w * w + a_off * off + a_f * force
-    u = min(max(raw, -1.0), 1.0)
-    saturated = u != raw
-    free = c.free_speed(w, u if saturated else off, saturated)
-    d = c.saturated_mass_kg if saturated else c.loop_mass_kg
-    return free - DT * force / d, saturated
+def _loop_step(c: WheelCoupling, w: float, off: float, force: float) -> tuple[float, float]:
+    """One substep of a wheel under its speed loop at a known ground force (the same as the
+    substep before): the command, the free speed, then the ground's impulse."""
+    u = c.command(w, off, force)
+    return c.free_speed(w, u) - DT * force / c.solve_mass_kg, u
 
 
 def test_implicit_speed_loop_holds_a_slipping_wheel_where_the_explicit_loop_oscillates() -> None:
     """A wheel slipping at a constant ground force mu N (robot against a wall), set-point 1 m/s.
 
     Explicit, the loop multiplies the speed error by 1 - dt K F_stall / (m_w + dt c) = -1.3 per
-    step at K = 10; implicit (the wheel is m_w + dt c + dt F_stall K in the solve while the loop
-    is linear) it settles at the P loop's steady state under load,
-    w = (F_stall off - F) / (F_stall K + c).
+    step at K = 10; implicit (evaluated at the speed the wheel reaches) it settles at the P
+    loop's steady state under load, w = (F_stall off - F) / (F_stall K + c).
     """
     c = WheelCoupling.build(MOTOR, DT)  # no losses
     k, f = MOTOR.loop_gain_per_mps, 1.342
@@ -92,8 +86,8 @@ def test_implicit_speed_loop_holds_a_slipping_wheel_where_the_explicit_loop_osci
     for n in range(240):
         u = MOTOR.command(1.0, w_exp)
         w_exp = float(MOTOR.step_speed(w_exp, u, f, DT))
-        w_imp, saturated = _loop_step(c, w_imp, off, f)
-        modes.append(saturated)
+        w_imp, u = _loop_step(c, w_imp, off, f)
+        modes.append(abs(u) == 1.0)
         if n >= 200:
             tail_exp.append(w_exp)
             tail_imp.append(w_imp)
@@ -105,21 +99,18 @@ def test_implicit_speed_loop_holds_a_slipping_wheel_where_the_explicit_loop_osci
     assert modes[0] and not modes[-1]  # saturated from rest, linear when it holds
 
 
-def test_predicted_mode_is_the_implicit_loop_at_an_unchanged_force() -> None:
-    """In the linear mode the wheel's new speed w' satisfies u = off - K w' exactly when the
-    force is the one predicted (last substep's): the prediction is the implicit loop."""
+def test_the_loop_is_implicit_at_an_unchanged_force() -> None:
+    """Unsaturated, the command u and the wheel's new speed w' satisfy u = off - K w' exactly
+    when the force is last substep's: the implicit loop."""
     c = WheelCoupling.build(MOTOR, DT)
     k = MOTOR.loop_gain_per_mps
     for w, w_set, force in [(0.5, 0.55, 0.2), (1.0, 0.98, -0.4), (-0.3, -0.31, 0.05)]:
         off = float(MOTOR.loop_offset(w_set))
-        a_w, a_off, a_f = c.loop_row
-        raw = a_w * w + a_off * off + a_f * force
+        w_new, raw = _loop_step(c, w, off, force)
         assert abs(raw) < 1.0  # linear
-        w_new, saturated = _loop_step(c, w, off, force)
-        assert not saturated
         assert raw == pytest.approx(off - k * w_new, abs=1e-12)
         # and the wheel obeys its motor: (m_w + dt c) w' = m_w w + dt (F_stall u - F)
-        lhs = c.saturated_mass_kg * w_new
+        lhs = c.solve_mass_kg * w_new
         rhs = MOTOR.equivalent_mass_kg * w + DT * (MOTOR.stall_force_n * raw - force)
         assert lhs == pytest.approx(rhs, abs=1e-12)
 
@@ -130,14 +121,14 @@ def test_losses_slow_the_wheel_but_never_reverse_it() -> None:
     c = WheelCoupling.build(MOTOR, DT, loss_force)
     lossless = WheelCoupling.build(MOTOR, DT)
     assert c.loss_impulse_ns == pytest.approx(DT * loss_force)
-    d = c.saturated_mass_kg
+    d = c.solve_mass_kg
     # a rolling wheel, no command: it loses dt F_loss / d of speed per substep beyond the damping
-    gap = lossless.free_speed(1.0, 0.0, True) - c.free_speed(1.0, 0.0, True)
+    gap = lossless.free_speed(1.0, 0.0) - c.free_speed(1.0, 0.0)
     assert gap == pytest.approx(DT * loss_force / d)
-    assert -lossless.free_speed(-1.0, 0.0, True) + c.free_speed(-1.0, 0.0, True) == gap
+    assert -lossless.free_speed(-1.0, 0.0) + c.free_speed(-1.0, 0.0) == gap
     # a slow wheel whose momentum is below the loss's impulse stops, in either direction
     slow = 0.5 * DT * loss_force / MOTOR.equivalent_mass_kg
-    assert c.free_speed(slow, 0.0, True) == 0.0
-    assert c.free_speed(-slow, 0.0, True) == 0.0
+    assert c.free_speed(slow, 0.0) == 0.0
+    assert c.free_speed(-slow, 0.0) == 0.0
     # a command too weak to beat the friction does not turn a wheel at rest
-    assert c.free_speed(0.0, 0.5 * loss_force / MOTOR.stall_force_n, True) == 0.0
+    assert c.free_speed(0.0, 0.5 * loss_force / MOTOR.stall_force_n) == 0.0
