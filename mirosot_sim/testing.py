@@ -96,7 +96,7 @@ def snapshot(
         robot_velocity=np.zeros((n, 3)),
         wheel_speed=np.zeros((n, 2)),
         wheel_slip=np.zeros((n, 2, 2)),
-        wheel_force=np.zeros((n, 2, 2)),
+        wheel_force_xy=np.zeros((n, 2, 2)),
         ball_position=np.array(ball, dtype=float),
         ball_velocity=np.array(ball_velocity, dtype=float),
     )

@@ -46,7 +46,7 @@ def snapshot(
         robot_velocity=v,
         wheel_speed=np.zeros((N, 2)),
         wheel_slip=np.zeros((N, 2, 2)),
-        wheel_force=np.zeros((N, 2, 2)),
+        wheel_force_xy=np.zeros((N, 2, 2)),
         ball_position=np.array([0.1, 0.2]) + bv * t,
         ball_velocity=bv,
     )

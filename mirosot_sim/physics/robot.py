@@ -24,7 +24,7 @@ wheel's new speed is the probe's anchor speed, ``-arm * omega``, and the longitu
 force ``d (free - w') / dt``. Since the wheel is inside the solve, the force
 opposes the contact point's slip relative to the wheel (Coulomb) whatever else pushes the robot.
 The probe's push (its linear momentum, zero before the step) is the whole ground force, lateral
-part included, read only for snapshots (:attr:`RobotFleet.wheel_forces`).
+part included, read only for snapshots (:meth:`RobotFleet.wheel_forces_xy`).
 
 Every number here is per substep and vectorised over the N robots' 2N wheels (left, right): a
 substep is 8 numpy calls on small arrays, three of them matrix products with constant matrices.
@@ -200,6 +200,11 @@ class RobotFleet:
             probe[_FREE.start + wheel, col + ANGLE] = self.dt / PROBE_ARM_M
             probe[_FREE.start + wheel, col + OMEGA] = -1.0 / PROBE_ARM_M
         self._probe_matrix = probe
+        push = np.zeros((2 * STATE_COLUMNS, 4))  # probe rows -> [fx_L, fy_L, fx_R, fy_R]
+        for wheel in range(2):
+            push[wheel * STATE_COLUMNS + VX, 2 * wheel] = -self.probe_mass / self.dt
+            push[wheel * STATE_COLUMNS + VY, 2 * wheel + 1] = -self.probe_mass / self.dt
+        self._push_matrix = push
         self._trig = np.ones((n, 7))  # [cos, cos, sin, sin, 1, 1, 1] for the slip
         self._trig_cos, self._trig_sin = self._trig[:, 0:2], self._trig[:, 2:4]
         self._slip_terms = np.zeros((n, 7))
@@ -300,16 +305,12 @@ class RobotFleet:
         """Longitudinal ground force (N, 2) on each robot at each wheel in the last step (N)."""
         return self._zf.T.copy()
 
-    @property
-    def wheel_forces(self) -> FloatArray:
-        """Ground force (N, 2, 2) on each robot at each wheel [left, right] in the last step,
-        in the robot's frame [longitudinal, lateral] (N): the probe's push, ``-m_p v_p / dt``."""
-        p = self._probe_rows.reshape(self.count, 2, STATE_COLUMNS)
-        fx = p[:, :, VX] * (-self.probe_mass / self.dt)
-        fy = p[:, :, VY] * (-self.probe_mass / self.dt)
-        theta = self._robots[:, ANGLE : ANGLE + 1]
-        c, s = np.cos(theta), np.sin(theta)
-        return np.stack([fx * c + fy * s, fy * c - fx * s], axis=-1)
+    def wheel_forces_xy(self) -> FloatArray:
+        """Ground force (N, 2, 2) on each robot at each wheel [left, right] in the last step, in
+        the field frame [x, y] (N): the probe's push ``-m_p v_p / dt`` (its velocity was zero
+        before the step); a new array."""
+        forces: FloatArray = np.dot(self._probe_rows, self._push_matrix)
+        return forces.reshape(self.count, 2, 2)
 
     @property
     def motor_commands(self) -> FloatArray:

@@ -28,9 +28,9 @@ class Snapshot:
     wheel_slip: (N, 2, 2) per wheel [left, right]: longitudinal and lateral slip velocity of the
         contact point relative to the wheel's surface velocity, in the robot's frame (m/s;
         longitudinal along the heading, lateral to the robot's left)
-    wheel_force: (N, 2, 2) per wheel [left, right]: the ground's force on the robot at the
-        wheel in the last physics step, in the robot's frame [longitudinal, lateral] (N).
-        Coulomb: ``dot(wheel_force, wheel_slip) <= 0`` and ``|wheel_force| <= mu m g / 2``
+    wheel_force_xy: (N, 2, 2) per wheel [left, right]: the ground's force on the robot at the
+        wheel in the last physics step, in the field frame [x, y] (N); :attr:`wheel_force` is
+        the same in the robot's frame
     ball_position: (2,) m; ball_velocity: (2,) m/s
     last_touch: the robot whose body touched the ball last (None: none yet)
     robot_collisions: robot-robot contacts begun since the world was built (a push that goes on
@@ -43,11 +43,22 @@ class Snapshot:
     robot_velocity: FloatArray
     wheel_speed: FloatArray
     wheel_slip: FloatArray
-    wheel_force: FloatArray
+    wheel_force_xy: FloatArray
     ball_position: FloatArray
     ball_velocity: FloatArray
     last_touch: str | None = None
     robot_collisions: int = 0
+
+    @property
+    def wheel_force(self) -> FloatArray:
+        """(N, 2, 2) per wheel [left, right]: the ground's force on the robot at the wheel in the
+        last physics step, in the robot's frame [longitudinal, lateral] (N), as ``wheel_slip``.
+        Coulomb: ``dot(wheel_force, wheel_slip) <= 0``, and ``|wheel_force| <= mu m g / 2``
+        (equal while the wheel slips)."""
+        theta = self.robot_pose[:, 2:3]
+        c, s = np.cos(theta), np.sin(theta)
+        fx, fy = self.wheel_force_xy[:, :, 0], self.wheel_force_xy[:, :, 1]
+        return np.stack([fx * c + fy * s, fy * c - fx * s], axis=-1)
 
     def index(self, robot_id: str) -> int:
         return self.robot_ids.index(robot_id)

@@ -312,7 +312,7 @@ class World:
             robot_velocity=rows[0:n, 3:6],
             wheel_speed=rows[0:n, WHEEL_COLUMNS],
             wheel_slip=slip,
-            wheel_force=self.robots.wheel_forces,
+            wheel_force_xy=self.robots.wheel_forces_xy(),
             ball_position=rows[n, 0:2],
             ball_velocity=rows[n, 3:5],
             last_touch=self.last_touch,
