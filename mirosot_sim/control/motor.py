@@ -151,7 +151,7 @@ class WheelCoupling:
     solve_mass_kg: float  # m_w + dt c: the wheel in the solve
     wheel_mass_kg: float  # m_w
     drive_impulse_ns: float  # dt F_stall: impulse of a unit command in one substep
-    loss_impulse_ns: float  # dt (c_rr N + tau_f / r): impulse of the losses in one substep
+    loss_force_n: float  # c_rr N + tau_f / r: the losses' force at the wheel's surface
     loop_row: tuple[float, float, float]  # unclipped command = a_w w + a_off off + a_f F_prev
 
     @classmethod
@@ -165,7 +165,7 @@ class WheelCoupling:
             solve_mass_kg=d,
             wheel_mass_kg=m_w,
             drive_impulse_ns=dt * f_s,
-            loss_impulse_ns=dt * loss_force_n,
+            loss_force_n=loss_force_n,
             loop_row=loop_row,
         )
 
@@ -175,8 +175,6 @@ class WheelCoupling:
         return min(max(a_w * w + a_off * offset + a_f * last_force, -1.0), 1.0)
 
     def free_speed(self, w: float, u: float) -> float:
-        """The wheel's free speed (m/s) in one substep under command ``u``: after the drive and
-        the losses, before the ground."""
-        p = self.wheel_mass_kg * w + self.drive_impulse_ns * u
-        loss = min(abs(p), self.loss_impulse_ns)
-        return (p - math.copysign(loss, p)) / self.solve_mass_kg
+        """The wheel's free speed (m/s) in one substep under command ``u``: after the drive,
+        before the ground and the losses."""
+        return (self.wheel_mass_kg * w + self.drive_impulse_ns * u) / self.solve_mass_kg

@@ -20,11 +20,17 @@ mass ``d`` along the heading: the wheel's equivalent mass in the step, ``m_w + d
 :class:`mirosot_sim.control.motor.WheelCoupling`). Every substep the speed loop gives the
 command, and the probe is given the wheel's *free speed* (after the motor's drive and the
 losses, before the ground); pymunk solves the wheels, the robots and all contacts together; the
-wheel's new speed is the probe's anchor speed, ``-arm * omega``, and the longitudinal ground
-force ``d (free - w') / dt``. Since the wheel is inside the solve, the force
+wheel's new speed is the probe's anchor speed, ``-arm * omega``, and its load (the ground's
+force along the heading and the losses' together) ``d (free - w') / dt``. Since the wheel is inside the solve, the force
 opposes the contact point's slip relative to the wheel (Coulomb) whatever else pushes the robot.
 The probe's push (its linear momentum, zero before the step) is the whole ground force, lateral
 part included, read only for snapshots (:meth:`RobotFleet.wheel_forces_xy`).
+
+The losses (rolling resistance and drivetrain friction, :func:`wheel_loss_force`) are Coulomb
+friction on each wheel's turn: a :class:`pymunk.SimpleMotor` at rate 0 between the probe and
+the ground whose torque is capped at the losses' force times the arm. They are solved with the
+rest, so they oppose the wheel's turn at the end of the step and hold a wheel at rest against
+a smaller drive (static friction).
 
 Every number here is per substep and vectorised over the N robots' 2N wheels (left, right): a
 substep is 8 numpy calls on small arrays, three of them matrix products with constant matrices.
@@ -62,9 +68,10 @@ PROBE_MASS_RATIO = 1.0e5
 PROBE_ARM_M = 1.0
 
 # Rows of the work array Z (features x robots, so that every feature is a contiguous row): the
-# wheels' surface speeds, the speed loops' offsets (u_ff/w + K) w_set, the longitudinal ground
-# forces of the last substep, the motor commands, the heading during the solve, the wheels'
-# free speeds. Each matrix product reads rows before the ones it writes.
+# wheels' surface speeds, the speed loops' offsets (u_ff/w + K) w_set, the wheels' loads in the
+# last substep (the ground's longitudinal force and the losses' together, as the wheel felt
+# them), the motor commands, the heading during the solve, the wheels' free speeds. Each matrix
+# product reads rows before the ones it writes.
 _W = slice(0, 2)
 _OFFSET = slice(2, 4)
 _F = slice(4, 6)
@@ -123,8 +130,11 @@ def wheel_loss_force(config: Config) -> float:
 class RobotFleet:
     """The N robots of a world: pymunk bodies, wheel probes and joints, and the wheel maths."""
 
-    def __init__(self, config: Config, count: int) -> None:
+    def __init__(self, config: Config, count: int, static_body: pymunk.Body | None = None) -> None:
+        """``static_body``: the ground the losses' friction holds the wheels to (the space's)."""
         rc, mc = config.robot, config.motor
+        if static_body is None:
+            static_body = pymunk.Body(body_type=pymunk.Body.STATIC)
         self.count = count
         self.dt = config.physics.physics_dt_s
         self.mass = rc.mass_kg
@@ -145,6 +155,9 @@ class RobotFleet:
         self.probe_mass = PROBE_MASS_RATIO * self.mass
         self.probes: list[pymunk.Body] = []
         self.joints: list[pymunk.PivotJoint] = []
+        #: The losses' friction on each wheel's turn, in the space before the joints: pymunk
+        #: solves constraints in order, so the ground joints have the last word each iteration.
+        self.frictions: list[pymunk.SimpleMotor] = []
         for body in self.bodies:
             for side in (1.0, -1.0):  # left wheel at +y in the robot's frame, then right
                 probe = pymunk.Body(self.probe_mass, c.solve_mass_kg * PROBE_ARM_M**2)
@@ -155,6 +168,10 @@ class RobotFleet:
                 joint.max_force = self.wheel_force_limit_n
                 self.probes.append(probe)
                 self.joints.append(joint)
+                if c.loss_force_n > 0.0:  # the losses: Coulomb friction on the wheel's turn
+                    friction = pymunk.SimpleMotor(probe, static_body, 0.0)
+                    friction.max_force = c.loss_force_n * PROBE_ARM_M
+                    self.frictions.append(friction)
 
         n = count
         self._z = np.zeros((_Z_ROWS, n))
@@ -186,10 +203,6 @@ class RobotFleet:
             self._free_matrix[wheel, _W.start + wheel] = c.wheel_mass_kg / c.solve_mass_kg
             self._free_matrix[wheel, _U.start + wheel] = c.drive_impulse_ns / c.solve_mass_kg
         self._z_loop, self._z_free = z[0 : _F.stop], z[0 : _U.stop]
-        self._loss_speed = np.full((2, n), c.loss_impulse_ns / c.solve_mass_kg)
-        self._minus_loss_speed = -self._loss_speed
-        self._lossless = c.loss_impulse_ns == 0.0
-        self._scratch = np.zeros((2, n))
         self._mass_per_dt = c.solve_mass_kg / self.dt
         # Probe rows from Z: angle theta' + free dt / arm (it turns back to the heading theta'
         # during the step, since pymunk moves bodies before it solves), omega = -free / arm.
@@ -227,7 +240,13 @@ class RobotFleet:
     def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
         """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
         calls them once each; local names cost less than this object's attributes)."""
-        dot, multiply, subtract, clip, arm = np.dot, np.multiply, np.subtract, self._clip, PROBE_ARM_M
+        dot, multiply, subtract, clip, arm = (
+            np.dot,
+            np.multiply,
+            np.subtract,
+            self._clip,
+            PROBE_ARM_M,
+        )
         robots, e_theta, ztheta, zt = self._robots, self._e_theta, self._ztheta, self._zt
         low, high, zu, zw, zf, zfree = (
             self._minus_one,
@@ -243,12 +262,6 @@ class RobotFleet:
             self._free_matrix,
             self._z_free,
         )
-        loss, minus_loss, scratch, lossless = (
-            self._loss_speed,
-            self._minus_loss_speed,
-            self._scratch,
-            self._lossless,
-        )
         probe_rows, probe_matrix, probe_omega_t = (
             self._probe_rows,
             self._probe_matrix,
@@ -263,9 +276,6 @@ class RobotFleet:
                 dot(loop_matrix, z_loop, out=zu)
                 clip(zu, low, high, out=zu)
             dot(free_matrix, z_free, out=zfree)
-            if not lossless:  # momentum out, never past zero
-                clip(zfree, minus_loss, loss, out=scratch)
-                subtract(zfree, scratch, out=zfree)
             dot(zt, probe_matrix, out=probe_rows)
 
         def post_step() -> None:
@@ -303,6 +313,15 @@ class RobotFleet:
     @property
     def ground_forces(self) -> FloatArray:
         """Longitudinal ground force (N, 2) on each robot at each wheel in the last step (N)."""
+        f = self.wheel_forces_xy()
+        theta = self._robots[:, ANGLE : ANGLE + 1]
+        forces: FloatArray = f[:, :, 0] * np.cos(theta) + f[:, :, 1] * np.sin(theta)
+        return forces
+
+    @property
+    def wheel_loads(self) -> FloatArray:
+        """The load (N, 2) on each wheel in the last step: the ground's longitudinal force and the
+        losses', as the wheel felt them (N), ``d (free - w') / dt``; a copy."""
         return self._zf.T.copy()
 
     def wheel_forces_xy(self) -> FloatArray:
@@ -398,6 +417,7 @@ class ReferenceSubstep:
     free_speed_mps: tuple[float, float]  # the wheel after drive and losses, before the ground
     probe_rows: tuple[tuple[float, ...], tuple[float, ...]]  # what the solver is given
     wheel_speed_mps: tuple[float, float]  # w' after the step
+    wheel_load_n: tuple[float, float]  # what slowed the wheel: ground force and losses
     ground_force_n: tuple[float, float]  # longitudinal ground force on the robot at each wheel
     ground_force_xy_n: tuple[tuple[float, float], tuple[float, float]]  # the whole force (x, y)
     traction_used: tuple[float, float]  # |ground force| / (mu N): 1 when the wheel skids
@@ -409,7 +429,7 @@ def reference_substep(
     fleet: RobotFleet,
     robot: Sequence[float],
     wheel_speeds: Sequence[float],
-    last_force: Sequence[float],
+    last_load: Sequence[float],
     solve: Callable[[tuple[tuple[float, ...], ...]], Sequence[Sequence[float]]],
     *,
     set_points: Sequence[float] | None = None,
@@ -418,20 +438,22 @@ def reference_substep(
     """One substep of one robot in plain Python, read as the physics (the fast path's reference).
 
     ``robot`` is its state row ``[angle, x, y, vx, vy, omega]`` before the substep,
-    ``wheel_speeds`` the wheels' surface speeds (m/s), ``last_force`` their longitudinal ground
-    forces in the substep before (N); either the speed loops' ``set_points`` (m/s) or direct
+    ``wheel_speeds`` the wheels' surface speeds (m/s), ``last_load`` their loads in the substep
+    before (N, :attr:`RobotFleet.wheel_loads`); either the speed loops' ``set_points`` (m/s) or direct
     motor ``commands``. ``solve`` stands for pymunk: given the two probes' rows it returns their
     rows after the step (the friction-limited joints act in between). Left is at +y in the
     robot's frame. The stages, per wheel:
 
     1. heading: pymunk moves the bodies before it solves, so the solve sees theta + omega dt;
     2. command: the speed loop, implicit at the speed the wheel reaches under last substep's
-       force, clipped to [-1, 1] (``WheelCoupling.command``); or the direct command, clipped;
+       load, clipped to [-1, 1] (``WheelCoupling.command``); or the direct command, clipped;
     3. free speed: the wheel's momentum and the drive's impulse, less the losses' impulse
        (never past zero), over the wheel's mass in the solve, ``m_w + dt c``;
     4. solve: the probe (that mass along the heading) turns at ``-free / arm``; the joint
-       drives the contact point and the probe's anchor together, its force capped at mu N;
-    5. wheel: the anchor's speed after the step; the ground force from the speed it lost;
+       drives the contact point and the probe's anchor together, its force capped at mu N, and
+       the losses' friction resists the probe's turn;
+    5. wheel: the anchor's speed after the step, its load from the speed it lost; the ground
+       force from the probe's push (its momentum: its velocity was zero);
     6. body: the ground forces' sum and moment on the robot.
     """
     if (set_points is None) == (commands is None):
@@ -446,7 +468,7 @@ def reference_substep(
         if set_points is not None:
             s = min(max(float(set_points[i]), -m.max_speed_mps), m.max_speed_mps)
             off = (m.feed_forward_per_mps + m.loop_gain_per_mps) * s
-            command[i] = c.command(w[i], off, float(last_force[i]))
+            command[i] = c.command(w[i], off, float(last_load[i]))
         else:
             assert commands is not None
             command[i] = _clip_unit(float(commands[i]))
@@ -457,13 +479,16 @@ def reference_substep(
     )
     after = solve(probe_rows)
 
-    speed, force, force_xy, used = [0.0, 0.0], [0.0, 0.0], [(0.0, 0.0)] * 2, [0.0, 0.0]
+    speed, load, force, force_xy = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [(0.0, 0.0)] * 2
+    used = [0.0, 0.0]
+    cos_h, sin_h = math.cos(heading), math.sin(heading)
     for i in range(2):  # 5.
         speed[i] = -arm * float(after[i][OMEGA])
-        force[i] = c.solve_mass_kg * (free[i] - speed[i]) / dt
+        load[i] = c.solve_mass_kg * (free[i] - speed[i]) / dt
         fx = -fleet.probe_mass * float(after[i][VX]) / dt
         fy = -fleet.probe_mass * float(after[i][VY]) / dt
         force_xy[i] = (fx, fy)
+        force[i] = fx * cos_h + fy * sin_h
         used[i] = math.hypot(fx, fy) / fleet.wheel_force_limit_n
 
     # 6. the body: the left contact point is at +t/2 across the heading, the right at -t/2
@@ -476,6 +501,7 @@ def reference_substep(
         free_speed_mps=(free[0], free[1]),
         probe_rows=(probe_rows[0], probe_rows[1]),
         wheel_speed_mps=(speed[0], speed[1]),
+        wheel_load_n=(load[0], load[1]),
         ground_force_n=(force[0], force[1]),
         ground_force_xy_n=(force_xy[0], force_xy[1]),
         traction_used=(used[0], used[1]),

@@ -118,7 +118,7 @@ class World:
             space.add(wall)
 
         n = len(self.robot_ids)
-        self.robots = RobotFleet(config, n)
+        self.robots = RobotFleet(config, n, static)
         self._shape_robot: dict[pymunk.Shape, str] = {}
         for rid, body, shape in zip(
             self.robot_ids, self.robots.bodies, self.robots.shapes, strict=True
@@ -138,6 +138,8 @@ class World:
 
         for probe in self.robots.probes:
             space.add(probe)
+        for friction in self.robots.frictions:
+            space.add(friction)
         for joint in self.robots.joints:
             space.add(joint)
         space.add(self.ball.friction)

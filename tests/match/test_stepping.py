@@ -13,6 +13,7 @@ import pytest
 import mirosot_sim
 from mirosot_sim.match.loop import Match, MatchOverError, Step, StrategyError
 from mirosot_sim.match.scenario import load_scenario
+from mirosot_sim.physics.robot import wheel_loss_force
 from mirosot_sim.strategy.base import TeamView
 from mirosot_sim.strategy.commands import Command, GoToPose, Hold, WheelSpeeds
 from mirosot_sim.testing import situation
@@ -41,7 +42,12 @@ def test_wheel_speeds_from_outside_move_the_robot_as_they_say() -> None:
     # 0.589 m: 37 ms behind)
     assert 0.58 < x - -0.6 < 0.6
     assert abs(y - -0.3) < 1e-6 and abs(theta) < 1e-6
-    assert vx == pytest.approx(0.3, abs=1e-6) and abs(vy) < 1e-6 and abs(omega) < 1e-6
+    # the speed loop's droop under the wheels' losses: F_loss / (F_stall K + c), 4.6 mm/s
+    config = LANES.config
+    stall = config.motor.stall_torque_nm / config.robot.wheel_radius_m
+    damping = stall / (config.robot.wheel_radius_m * config.motor.no_load_speed_rad_s)
+    droop = wheel_loss_force(config) / (stall * config.motor.speed_loop_gain + damping)
+    assert vx == pytest.approx(0.3 - droop, abs=1e-6) and abs(vy) < 1e-6 and abs(omega) < 1e-6
     # the wheels the other way round: a turn on the spot at (v_r - v_l) / track
     step = match.step({"home1": WheelSpeeds(-0.1, 0.1)})
     for _ in range(29):

@@ -18,6 +18,7 @@ import pytest
 from mirosot_sim.config import default_config
 from mirosot_sim.config.schema import Config
 from mirosot_sim.physics import World
+from mirosot_sim.physics.robot import wheel_loss_force
 
 CONFIG = default_config()
 LOSSLESS = dataclasses.replace(
@@ -146,3 +147,61 @@ def test_placed_moving_robot_rolls_on_at_its_speed() -> None:
     s = world.snapshot()
     assert s.robot_velocity[0, 1] == pytest.approx(0.8, abs=1e-6)
     assert np.abs(s.wheel_slip).max() < 1e-6
+
+
+def test_a_coasting_robot_stops_where_its_losses_say() -> None:
+    """Placed at 1 m/s, motors off (command 0: shorted, back-EMF c per wheel), wheels rolling:
+    (m + 2 m_w) dv/dt = -2 c v - 2 F_loss, so it stops after
+    x = (M / 2c) (v0 - (F_loss / c) ln(1 + c v0 / F_loss)), M = m + 2 m_w (0.245 m). Without
+    losses it would only creep to a stop exponentially, 0.35 m away. The physics' step (the
+    back-EMF implicit: each wheel is m_w + dt c in the solve) gives 0.249 m, 1.4% more; the
+    same step written out here gives it to 1e-4."""
+    world = World(CONFIG, ["home1"])
+    world.place_ball(0.6, -0.5)
+    world.place_robot("home1", -0.5, 0.3, 0.0, vx=1.0)
+    world.set_motor_commands([[0.0, 0.0]])
+    for _ in range(120):  # 2 s
+        world.step_tick()
+    s = world.snapshot()
+    c = CONFIG.motor.stall_torque_nm / (CONFIG.robot.wheel_radius_m**2 * 150.0)
+    m_w = CONFIG.motor.wheel_inertia_kgm2 / CONFIG.robot.wheel_radius_m**2
+    loss = wheel_loss_force(CONFIG)
+    mass = CONFIG.robot.mass_kg + 2 * m_w
+    distance = mass / (2 * c) * (1.0 - loss / c * math.log(1.0 + c / loss))
+    assert s.robot_pose[0, 0] + 0.5 == pytest.approx(distance, rel=0.02)
+    half, v, stepwise = CONFIG.robot.mass_kg / 2, 1.0, 0.0
+    while v > 0.0:  # a wheel and half the robot moving as one, the friction's impulse out
+        stepwise += v * DT
+        v = max(((m_w + half) * v - DT * loss) / (half + m_w + DT * c), 0.0)
+    assert s.robot_pose[0, 0] + 0.5 == pytest.approx(stepwise, rel=1e-4)
+    assert np.abs(s.robot_velocity[0]).max() == 0.0 or np.abs(s.robot_velocity[0]).max() < 1e-9
+    assert np.abs(s.wheel_speed[0]).max() < 1e-9  # held by the friction, not creeping
+
+
+def test_speed_loop_droops_by_the_losses_over_its_stiffness() -> None:
+    """With losses a proportional loop holds a cruising robot short of its set-point by
+    F_loss / (F_stall K + c) per wheel: 4.6 mm/s at 1 m/s."""
+    world = one_robot()
+    world.set_wheel_targets([[1.0, 1.0]])
+    for _ in range(60):
+        world.step_tick()
+    stall = CONFIG.motor.stall_torque_nm / CONFIG.robot.wheel_radius_m
+    c = stall / 3.0
+    droop = wheel_loss_force(CONFIG) / (stall * CONFIG.motor.speed_loop_gain + c)
+    assert world.snapshot().robot_velocity[0, 0] == pytest.approx(1.0 - droop, abs=1e-5)
+
+
+def test_a_spin_on_the_spot_stays_on_the_spot() -> None:
+    """Symmetric wheel commands, -+0.5 m/s from rest for 2 s and back to rest: the centre does
+    not drift (measured 0.2 micrometres)."""
+    world = one_robot(x=0.0)
+    x0 = world.snapshot().robot_pose[0, :2].copy()
+    world.set_wheel_targets([[-0.5, 0.5]])
+    for _ in range(120):
+        world.step_tick()
+    world.set_wheel_targets([[0.0, 0.0]])
+    for _ in range(60):
+        world.step_tick()
+    s = world.snapshot()
+    assert np.hypot(*(s.robot_pose[0, :2] - x0)) < 1e-5
+    assert abs(s.robot_velocity[0, 2]) < 1e-3

@@ -31,11 +31,13 @@ from mirosot_sim.physics.robot import (
     ReferenceSubstep,
     RobotFleet,
     reference_substep,
+    wheel_loss_force,
 )
 
 FloatArray = npt.NDArray[np.float64]
 
 CONFIG = default_config()
+CONFIG_LOSS_N = wheel_loss_force(CONFIG)
 MATCH_S = 12.0
 SOLVER_INPUT_TOL = 1e-12
 #: Resolution (N) of the force read-back: a wheel's force is ``d (free - w') / dt`` with speeds
@@ -65,7 +67,13 @@ class SubstepComparison:
         fleet.set_wheel_targets = record_targets  # type: ignore[method-assign]
         fleet.set_motor_commands = record_commands  # type: ignore[method-assign]
         fast_pre, fast_post = world._pre_step, world._post_step
-        self.max_diff = {"solver input": 0.0, "force": 0.0, "command": 0.0, "wheel speed": 0.0}
+        self.max_diff = {
+            "solver input": 0.0,
+            "force": 0.0,
+            "load": 0.0,
+            "command": 0.0,
+            "wheel speed": 0.0,
+        }
         self.max_readback_gap_n = 0.0
         self.traction: list[float] = []
         self.substeps = 0
@@ -77,7 +85,7 @@ class SubstepComparison:
 
         def pre_step() -> None:
             nonlocal rows, wheels, forces, written
-            rows, wheels, forces = fleet.robot_rows, fleet.wheel_speeds, fleet.ground_forces
+            rows, wheels, forces = fleet.robot_rows, fleet.wheel_speeds, fleet.wheel_loads
             fast_pre()
             written = fleet.probe_rows
 
@@ -96,7 +104,10 @@ class SubstepComparison:
         after: FloatArray,
     ) -> None:
         fleet = self.fleet
-        force, command, speed = fleet.ground_forces, fleet.motor_commands, fleet.wheel_speeds
+        # the ground forces in the field frame: the longitudinal part depends on the heading at
+        # the solve, which pymunk's overlap correction can turn (a contact's bias velocity)
+        force, command, speed = fleet.wheel_forces_xy(), fleet.motor_commands, fleet.wheel_speeds
+        load = fleet.wheel_loads
         for i in range(fleet.count):
 
             def solve(
@@ -112,7 +123,7 @@ class SubstepComparison:
             if self.commands is not None:
                 drive = {"commands": self.commands[i]}
             ref = reference_substep(fleet, rows[i], wheels[i], forces[i], solve, **drive)
-            self.record(ref, written[i], force[i], command[i], speed[i])
+            self.record(ref, written[i], force[i], load[i], command[i], speed[i])
         self.substeps += 1
 
     def record(
@@ -120,17 +131,18 @@ class SubstepComparison:
         ref: ReferenceSubstep,
         written: FloatArray,
         force: FloatArray,
+        load: FloatArray,
         command: FloatArray,
         speed: FloatArray,
     ) -> None:
         d = self.max_diff
+        d["load"] = max(d["load"], _gap(ref.wheel_load_n, load))
         d["solver input"] = max(d["solver input"], _gap(ref.probe_rows, written))
-        d["force"] = max(d["force"], _gap(ref.ground_force_n, force))
+        d["force"] = max(d["force"], _gap(ref.ground_force_xy_n, force))
         d["command"] = max(d["command"], _gap(ref.command, command))
         d["wheel speed"] = max(d["wheel speed"], _gap(ref.wheel_speed_mps, speed))
-        c, s = math.cos(ref.heading_rad), math.sin(ref.heading_rad)
-        for f, (fx, fy) in zip(ref.ground_force_n, ref.ground_force_xy_n, strict=True):
-            self.max_readback_gap_n = max(self.max_readback_gap_n, abs(f - (fx * c + fy * s)))
+        for f, q in zip(ref.ground_force_n, ref.wheel_load_n, strict=True):  # the losses' part
+            self.max_readback_gap_n = max(self.max_readback_gap_n, abs(q - f))
         self.traction.extend(ref.traction_used)
         self.saturated += sum(abs(u) == 1.0 for u in ref.command)
 
@@ -150,9 +162,10 @@ def test_fast_substep_matches_the_reference_over_a_match() -> None:
     assert d["force"] <= READBACK_N  # measured 4.7e-15 N; READBACK_N is 1.8e-12 N
     assert d["command"] <= READBACK_N  # measured 5.3e-15
     assert d["wheel speed"] <= READBACK_N  # measured 4.4e-16 m/s
-    # The longitudinal force from the speed the wheel lost is the impulse's component along the
-    # heading: the probe's push (its linear momentum) gives the same.
-    assert check.max_readback_gap_n <= 1e-9  # measured 2.3e-14 N
+    # What slowed the wheel is the ground's force along the heading (the probe's push) and the
+    # losses' friction, which is at most the losses' force
+    assert check.max_readback_gap_n <= CONFIG_LOSS_N * (1 + 1e-9)
+    assert d["load"] <= READBACK_N
     # the speed loop is linear most of the time (tracking) and saturates in hard accelerations
     assert 0 < check.saturated < 0.1 * 12 * check.substeps
     # Traction: never above mu N (a circle: longitudinal and lateral together), and reached
@@ -180,6 +193,8 @@ def test_fast_substep_matches_the_reference_under_direct_commands() -> None:
     d = check.max_diff
     assert d["solver input"] <= SOLVER_INPUT_TOL
     assert d["force"] <= READBACK_N
+    assert d["load"] <= READBACK_N
+    assert check.max_readback_gap_n <= CONFIG_LOSS_N * (1 + 1e-9)
     assert d["command"] == 0.0  # direct: the command given, clipped
     assert d["wheel speed"] <= READBACK_N
     assert max(check.traction) <= 1.0 + 1e-9
@@ -208,13 +223,13 @@ def test_reference_wheel_physics_in_one_gripping_step() -> None:
     # the loop's command at 1 m/s from rest: 10.3 (u_ff + K) less what the wheel would gain,
     # beyond 1: the motor saturates
     assert ref.command == (1.0, 1.0)
-    free = dt * m.stall_force_n / c.solve_mass_kg  # 0.231 m/s (the loss takes 0.011 less)
-    loss = c.loss_impulse_ns / c.solve_mass_kg
+    free = dt * m.stall_force_n / c.solve_mass_kg  # 0.231 m/s (the losses act in the solve)
     assert ref.free_speed_mps[0] == ref.free_speed_mps[1]
-    assert abs(ref.free_speed_mps[0] - (free - loss)) < 1e-15
-    v = c.solve_mass_kg * (free - loss) / (c.solve_mass_kg + half_mass)  # 0.0353 m/s
+    assert abs(ref.free_speed_mps[0] - free) < 1e-15
+    v = c.solve_mass_kg * free / (c.solve_mass_kg + half_mass)  # 0.0353 m/s
     assert abs(ref.wheel_speed_mps[0] - v) < 1e-15
-    assert abs(ref.ground_force_n[0] - half_mass * v / dt) < READBACK_N  # 2.54 N: beyond mu N
+    assert abs(ref.wheel_load_n[0] - half_mass * v / dt) < READBACK_N  # 2.54 N: beyond mu N
+    assert abs(ref.ground_force_n[0] - half_mass * v / dt) < READBACK_N
     assert abs(ref.body_force_n[0] - fleet.mass * v / dt) < 2 * READBACK_N
     assert ref.body_torque_nm == 0.0
     assert ref.traction_used[0] > 1.0  # this solver ignored the cap: the reference shows it

@@ -113,22 +113,3 @@ def test_the_loop_is_implicit_at_an_unchanged_force() -> None:
         lhs = c.solve_mass_kg * w_new
         rhs = MOTOR.equivalent_mass_kg * w + DT * (MOTOR.stall_force_n * raw - force)
         assert lhs == pytest.approx(rhs, abs=1e-12)
-
-
-def test_losses_slow_the_wheel_but_never_reverse_it() -> None:
-    """The losses' impulse comes out of the free momentum, never past zero (static friction)."""
-    loss_force = 0.144  # N: about the default rolling resistance and drivetrain friction
-    c = WheelCoupling.build(MOTOR, DT, loss_force)
-    lossless = WheelCoupling.build(MOTOR, DT)
-    assert c.loss_impulse_ns == pytest.approx(DT * loss_force)
-    d = c.solve_mass_kg
-    # a rolling wheel, no command: it loses dt F_loss / d of speed per substep beyond the damping
-    gap = lossless.free_speed(1.0, 0.0) - c.free_speed(1.0, 0.0)
-    assert gap == pytest.approx(DT * loss_force / d)
-    assert -lossless.free_speed(-1.0, 0.0) + c.free_speed(-1.0, 0.0) == gap
-    # a slow wheel whose momentum is below the loss's impulse stops, in either direction
-    slow = 0.5 * DT * loss_force / MOTOR.equivalent_mass_kg
-    assert c.free_speed(slow, 0.0) == 0.0
-    assert c.free_speed(-slow, 0.0) == 0.0
-    # a command too weak to beat the friction does not turn a wheel at rest
-    assert c.free_speed(0.0, 0.5 * loss_force / MOTOR.stall_force_n) == 0.0
