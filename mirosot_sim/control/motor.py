@@ -24,7 +24,6 @@ How the wheel, its speed loop and its losses enter the ground solver is in
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np

@@ -21,9 +21,9 @@ mass ``d`` along the heading: the wheel's equivalent mass in the step, ``m_w + d
 command, and the probe is given the wheel's *free speed* (after the motor's drive and the
 losses, before the ground); pymunk solves the wheels, the robots and all contacts together; the
 wheel's new speed is the probe's anchor speed, ``-arm * omega``, and its load (the ground's
-force along the heading and the losses' together) ``d (free - w') / dt``. Since the wheel is inside the solve, the force
-opposes the contact point's slip relative to the wheel (Coulomb) whatever else pushes the robot.
-The probe's push (its linear momentum, zero before the step) is the whole ground force, lateral
+force along the heading and the losses' together) ``d (free - w') / dt``. Since the wheel is
+inside the solve, the force opposes the contact point's slip relative to the wheel (Coulomb)
+whatever else pushes the robot. The probe's push (its linear momentum, zero before the step) is the whole ground force, lateral
 part included, read only for snapshots (:meth:`RobotFleet.wheel_forces_xy`).
 
 The losses (rolling resistance and drivetrain friction, :func:`wheel_loss_force`) are Coulomb
@@ -206,13 +206,13 @@ class RobotFleet:
         self._mass_per_dt = c.solve_mass_kg / self.dt
         # Probe rows from Z: angle theta' + free dt / arm (it turns back to the heading theta'
         # during the step, since pymunk moves bodies before it solves), omega = -free / arm.
-        probe = np.zeros((_Z_ROWS, 2 * STATE_COLUMNS))
+        rows = np.zeros((_Z_ROWS, 2 * STATE_COLUMNS))
         for wheel in range(2):
             col = wheel * STATE_COLUMNS
-            probe[_THETA, col + ANGLE] = 1.0
-            probe[_FREE.start + wheel, col + ANGLE] = self.dt / PROBE_ARM_M
-            probe[_FREE.start + wheel, col + OMEGA] = -1.0 / PROBE_ARM_M
-        self._probe_matrix = probe
+            rows[_THETA, col + ANGLE] = 1.0
+            rows[_FREE.start + wheel, col + ANGLE] = self.dt / PROBE_ARM_M
+            rows[_FREE.start + wheel, col + OMEGA] = -1.0 / PROBE_ARM_M
+        self._probe_matrix = rows
         push = np.zeros((2 * STATE_COLUMNS, 4))  # probe rows -> [fx_L, fy_L, fx_R, fy_R]
         for wheel in range(2):
             push[wheel * STATE_COLUMNS + VX, 2 * wheel] = -self.probe_mass / self.dt
@@ -439,10 +439,10 @@ def reference_substep(
 
     ``robot`` is its state row ``[angle, x, y, vx, vy, omega]`` before the substep,
     ``wheel_speeds`` the wheels' surface speeds (m/s), ``last_load`` their loads in the substep
-    before (N, :attr:`RobotFleet.wheel_loads`); either the speed loops' ``set_points`` (m/s) or direct
-    motor ``commands``. ``solve`` stands for pymunk: given the two probes' rows it returns their
-    rows after the step (the friction-limited joints act in between). Left is at +y in the
-    robot's frame. The stages, per wheel:
+    before (N, :attr:`RobotFleet.wheel_loads`); either the speed loops' ``set_points`` (m/s) or
+    direct motor ``commands``. ``solve`` stands for pymunk: given the two probes' rows it returns
+    their rows after the step (the friction-limited joints act in between). Left is at +y in
+    the robot's frame. The stages, per wheel:
 
     1. heading: pymunk moves the bodies before it solves, so the solve sees theta + omega dt;
     2. command: the speed loop, implicit at the speed the wheel reaches under last substep's

@@ -245,7 +245,10 @@ class Scene:
 
     def positions(self, t: FloatArray) -> FloatArray:
         """Predicted obstacle centres at the times t: K x N x 2."""
-        return self.centres[:, None, :] + self.velocities[:, None, :] * t[None, :, None]
+        centres: FloatArray = (
+            self.centres[:, None, :] + self.velocities[:, None, :] * t[None, :, None]
+        )
+        return centres
 
     def _obstacles(
         self, points: FloatArray, t: FloatArray

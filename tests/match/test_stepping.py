@@ -53,7 +53,8 @@ def test_wheel_speeds_from_outside_move_the_robot_as_they_say() -> None:
     for _ in range(29):
         step = match.step()
     omega = step.snapshot.robot_velocity[i][2]
-    assert omega == pytest.approx(0.2 / LANES.config.robot.wheel_track_m, rel=1e-3)  # 3.03
+    track = LANES.config.robot.wheel_track_m
+    assert omega == pytest.approx((0.2 - 2 * droop) / track, rel=1e-3)  # 2.89 (3.03 lossless)
     moved = math.hypot(*(step.snapshot.robot_pose[i][:2] - (x, y)))
     assert moved < 0.02  # the stop from 0.3 m/s, then no travel
 
