@@ -23,8 +23,9 @@ losses, before the ground); pymunk solves the wheels, the robots and all contact
 wheel's new speed is the probe's anchor speed, ``-arm * omega``, and its load (the ground's
 force along the heading and the losses' together) ``d (free - w') / dt``. Since the wheel is
 inside the solve, the force opposes the contact point's slip relative to the wheel (Coulomb)
-whatever else pushes the robot. The probe's push (its linear momentum, zero before the step) is the whole ground force, lateral
-part included, read only for snapshots (:meth:`RobotFleet.wheel_forces_xy`).
+whatever else pushes the robot. The probe's push (its linear momentum, zero before the step) is
+the whole ground force, lateral part included, read only for snapshots
+(:meth:`RobotFleet.wheel_forces_xy`).
 
 The losses (rolling resistance and drivetrain friction, :func:`wheel_loss_force`) are Coulomb
 friction on each wheel's turn: a :class:`pymunk.SimpleMotor` at rate 0 between the probe and
