@@ -118,7 +118,7 @@ class World:
             space.add(wall)
 
         n = len(self.robot_ids)
-        self.robots = RobotFleet(config, n)
+        self.robots = RobotFleet(config, n, static)
         self._shape_robot: dict[pymunk.Shape, str] = {}
         for rid, body, shape in zip(
             self.robot_ids, self.robots.bodies, self.robots.shapes, strict=True
@@ -138,6 +138,8 @@ class World:
 
         for probe in self.robots.probes:
             space.add(probe)
+        for friction in self.robots.frictions:
+            space.add(friction)
         for joint in self.robots.joints:
             space.add(joint)
         space.add(self.ball.friction)
@@ -312,6 +314,7 @@ class World:
             robot_velocity=rows[0:n, 3:6],
             wheel_speed=rows[0:n, WHEEL_COLUMNS],
             wheel_slip=slip,
+            wheel_force_xy=self.robots.wheel_forces_xy(),
             ball_position=rows[n, 0:2],
             ball_velocity=rows[n, 3:5],
             last_touch=self.last_touch,
