@@ -87,23 +87,33 @@ def test_the_default_team_beats_the_naive_teams_over_ten_seeds(opponent: str) ->
     assert difference > 0
 
 
-def test_the_default_team_scores_its_penalty_kick_against_strikers() -> None:
-    """The taker stands a few centimetres behind the ball: it carries the ball straight in
-    (a strike's plan to the contact point from there looped round, and the strikers took the
-    ball: 0 of 14 penalty kicks scored in a 120 s match before). Seeds 0-3 measured: 4 of 4,
-    each within 0.7 s."""
-    match = Match(load_scenario(SCENARIOS["strikers"]), seed=0, duration_s=10.0)
+def _penalty_kick_scores(seed: int) -> bool:
+    """Whether home scores the penalty kick awarded at the start of a match against strikers,
+    within 1.5 s."""
+    match = Match(load_scenario(SCENARIOS["strikers"]), seed=seed, duration_s=10.0)
     match.step()
     match._apply_placement(match.referee.formations.penalty_kick("home", match.referee.home_side))
-    first = match.view("home")
-    taker = max(first.own, key=lambda r: r.x)
-    order = match.strategies["home"].decide(first)[taker.id]
-    assert isinstance(order, WheelSpeeds) and min(order.left_mps, order.right_mps) > 1.0
+    if seed == 0:
+        first = match.view("home")
+        taker = max(first.own, key=lambda r: r.x)
+        order = match.strategies["home"].decide(first)[taker.id]
+        assert isinstance(order, WheelSpeeds) and min(order.left_mps, order.right_mps) > 1.0
     for _ in range(90):  # 1.5 s
         match.step()
         if match.referee.score["home"]:
-            break
-    assert match.referee.score == {"home": 1, "away": 0}
+            return True
+    return False
+
+
+def test_the_default_team_scores_its_penalty_kicks_against_strikers() -> None:
+    """The taker stands a few centimetres behind the ball: it carries the ball in, at the side
+    of the goal it chose first (a strike's plan to the contact point from there looped round,
+    and the strikers took the ball: 0 of 14 penalty kicks scored in a 120 s match before). A
+    carry straight at the keeper no longer shoves him in since pushes obey Coulomb (his
+    braking wheels hold as much as the taker's push): choosing the side afresh each tick, with
+    his y in vision noise, flipped it and went straight. Seeds 0-7 measured: 7 of 8, each
+    within 1.1 s."""
+    assert sum(_penalty_kick_scores(seed) for seed in range(8)) >= 6
 
 
 def test_the_default_team_takes_each_penalty_kick_it_is_given() -> None:

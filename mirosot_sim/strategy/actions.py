@@ -350,10 +350,15 @@ def line_is_clear(
 
 
 def shot_aim(
-    view: TeamView, ball: tuple[float, float], shooter: str
+    view: TeamView, ball: tuple[float, float], shooter: str, last_y: float | None = None
 ) -> tuple[tuple[float, float], bool]:
     """The open part of the opponents' goal (away from their keeper) and whether the line to it
-    is clear of every robot but the shooter."""
+    is clear of every robot but the shooter.
+
+    ``last_y``: the y of the shooter's last aim. Between two sides about as open (a keeper in
+    the middle, as at a penalty kick, whose y vision noise flips from tick to tick) the last
+    side wins: an aim's distance from it costs up to :data:`AIM_KEEP_M` of gap, so the choice
+    holds instead of flipping sides every tick (and a carried ball going straight at him)."""
     hl = view.field.half_length
     ball_d = view.config.ball.diameter_m
     gw = view.field.goal_half_width - ball_d
@@ -370,6 +375,8 @@ def shot_aim(
     best, best_score, best_clear = candidates[0], -math.inf, False
     for aim in candidates:  # a clear line first, then the widest gap to their keeper
         gap = abs(aim[1] - keeper_y) if keeper_y is not None else 1.0
+        if last_y is not None:
+            gap -= AIM_KEEP_M * min(abs(aim[1] - last_y) / gw, 1.0)
         if 1.0 + gap <= best_score:
             continue  # it would not win even with a clear line: no need to look
         clear = line_is_clear(ball, aim, blockers, width)
@@ -377,6 +384,10 @@ def shot_aim(
         if score > best_score:
             best, best_score, best_clear = aim, score, clear
     return best, best_clear
+
+
+#: How much of a gap to their keeper (m) keeping the last aim's side is worth (shot_aim).
+AIM_KEEP_M = 0.03
 
 
 def clear_aim(view: TeamView, ball: tuple[float, float]) -> tuple[float, float]:

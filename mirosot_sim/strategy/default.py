@@ -188,6 +188,7 @@ class DefaultStrategy:
             hysteresis_s=p.hysteresis_s, period_ticks=p.selection_period_ticks
         )
         self.strikers: dict[str, actions.Striker] = {}  # each robot's hits, by id
+        self._shot_aims: dict[str, float] = {}  # the y of each robot's last shot aim
         self._layout_of: tuple[Field, Config, _Layout] | None = None  # the last view's
         self._ball_still: tuple[float, float, float] | None = None  # where and since when (s)
 
@@ -378,7 +379,9 @@ class DefaultStrategy:
         if bx < -0.25:  # clear
             aim, speed = actions.clear_aim(view, ball), actions.CLEAR_SPEED_MPS
         else:
-            aim, clear = actions.shot_aim(view, ball, robot.id)
+            last = self._shot_aims.get(robot.id)
+            aim, clear = actions.shot_aim(view, ball, robot.id, last)
+            self._shot_aims[robot.id] = aim[1]
             in_range = math.hypot(layout.goal_x - bx, 0.0 - by) < SHOOT_RANGE_M
             lined_up = _lined_up_aim(view, robot, ball, aim) if in_range else None
             if lined_up is not None:  # behind the ball already: shoot now, no lining up
