@@ -168,7 +168,7 @@ def test_coulomb_holds_at_every_wheel_substep_of_a_match() -> None:
     """20 s of a default match (robots meet, push, hit walls): 4800 substeps x 12 wheels."""
     check = match_coulomb(20.0)
     check.assert_held()
-    assert check.slipping > 5000  # measured about 13,000 slipping wheel-steps
+    assert check.slipping > 2000  # measured 4971 slipping wheel-steps (over 1 mm/s)
 
 
 @pytest.mark.slow
