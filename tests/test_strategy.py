@@ -24,10 +24,14 @@ from mirosot_sim.strategy.commands import GoToPose, HitBall, PlanTo, WheelSpeeds
 from mirosot_sim.strategy.default import (
     AREA_CLEARANCE,
     KEEPER_LINE_OFFSET_M,
+    PUSH_BALL_M,
+    PUSH_CONTACT,
     SHOVE_DISTANCE,
     STUCK_S,
     WAIT_BESIDE_AREA,
     DefaultStrategy,
+    _make_layout,
+    _pushing,
 )
 from mirosot_sim.strategy.selection import ArrivalSelector, earliest_arrival, intercept
 from mirosot_sim.strategy.travel import (
@@ -285,6 +289,69 @@ def test_a_field_player_does_not_shove_an_opponent_into_its_goal_area(
     v = TeamView(0.0, "home", own, opponents, np.array(ball), np.zeros(2), FIELD, CONFIG)
     cmd = DefaultStrategy("home", {}, np.random.default_rng(0)).decide(v)["home2"]
     assert (cmd == WheelSpeeds(0.0, 0.0)) is stops
+
+
+@pytest.mark.parametrize(
+    ("other_xy", "velocity", "ball", "pushes"),
+    [
+        ((0.085, 0.0), (0.0, 0.0), (0.5, 0.3), True),  # touching, on the way to the target
+        ((0.0, 0.085), (0.0, 0.5), (0.5, 0.3), True),  # beside the way, but moving into it
+        ((0.0, 0.085), (0.0, 0.0), (0.5, 0.3), False),  # beside the way, standing
+        ((-0.085, 0.0), (0.0, 0.0), (0.5, 0.3), False),  # behind it
+        ((0.13, 0.0), (0.0, 0.0), (0.5, 0.3), False),  # not touching (1.73 robot sizes)
+        ((0.085, 0.0), (0.0, 0.0), (0.14, 0.0), False),  # the ball at the other robot
+        ((0.085, 0.0), (0.0, 0.0), (0.05, 0.04), False),  # the ball at this robot
+    ],
+)
+def test_a_field_player_does_not_push_a_robot_it_touches_away_from_the_ball(
+    other_xy: tuple[float, float],
+    velocity: tuple[float, float],
+    ball: tuple[float, float],
+    pushes: bool,
+) -> None:
+    """Going to a pose 0.3 m ahead, a field player that touches another robot (centre within
+    PUSH_CONTACT robot sizes) on its way, or that it moves into, holds instead when the ball is
+    more than PUSH_BALL_M from both: in a full match most skid was wheels pushing a robot (its
+    wheels spin, the pushed one's are dragged). Near the ball it contests it."""
+    assert 0.085 < PUSH_CONTACT * CONFIG.robot.size_m < 0.13 and PUSH_BALL_M < 0.14
+    mover = RobotView("home3", 0.0, 0.0, 0.0, velocity[0], velocity[1], 0.0)
+    other = robot("away2", *other_xy, math.pi)
+    v = TeamView(0.0, "home", (mover,), (other,), np.array(ball), np.zeros(2), FIELD, CONFIG)
+    assert _pushing(v, mover, GoToPose(0.3, 0.0, None)) is pushes
+    assert not _pushing(v, mover, PlanTo(0.3, 0.0, 0.0, 1.0))  # a strike goes on
+
+
+def test_a_field_player_going_beside_its_area_goes_round_its_front_edge() -> None:
+    """From beside the own goal area (x 0.10 m in front of its front edge) to the other side
+    of it, level with the front edge (the attacker's wait for the keeper's ball): the straight
+    way runs 3 cm from the area and a robot on it grazed the area (a penalty, with the keeper
+    in it). It goes out to the edge of the field players' clearance first; once beside the
+    area on the target's side, to the target."""
+    layout = _make_layout(FIELD, CONFIG)
+    target = GoToPose(layout.area_x, 0.50, None)
+    start = robot("home2", -0.50, -0.45, math.pi / 2)
+    cmd = DefaultStrategy._keep_out_of_own_area(layout, start, target)
+    assert cmd == GoToPose(layout.edge_x, 0.50, None)
+    beside = robot("home2", -0.50, 0.45, math.pi / 2)
+    assert DefaultStrategy._keep_out_of_own_area(layout, beside, target) == target
+    upfield = robot("home2", 0.0, -0.45, math.pi / 2)  # in front of the area: a straight way
+    assert DefaultStrategy._keep_out_of_own_area(layout, upfield, target) == target
+
+
+def test_the_supporter_keeps_its_distance_from_the_attacker_itself() -> None:
+    """The ball in the corner beside the own area: the attacker runs up to it along the area's
+    front edge, and the blocking supporter's spot lay there too (they pushed each other 6% of
+    a full match). The supporter's target moves upfield of the attacker by SUPPORT_SPACING."""
+    layout = _make_layout(FIELD, CONFIG)
+    attacker = robot("home2", -0.46, 0.40, math.pi)
+    attack = GoToPose(layout.edge_x, 0.45, None, 0.8)
+    block = GoToPose(-0.45, 0.41, 2.4)
+    moved = DefaultStrategy._apart_from(block, attack, attacker, layout)
+    assert isinstance(moved, GoToPose)
+    assert moved.x == pytest.approx(attacker.x + layout.spacing)
+    assert (moved.y, moved.theta) == (block.y, block.theta)
+    far = GoToPose(-0.2, -0.3, 0.0)
+    assert DefaultStrategy._apart_from(far, attack, attacker, layout) == far
 
 
 def test_going_round_a_ball_in_a_corner_aims_at_reachable_points() -> None:

@@ -56,9 +56,10 @@ BALL_CARRIED_M = 0.02
 #: A field player going to a pose stops rather than drive into a robot it touches (centre
 #: within PUSH_CONTACT robot sizes, within acos(PUSH_COS) of its way) when the ball is more
 #: than PUSH_BALL_M (m) from both.
-PUSH_CONTACT = 1.3
-PUSH_COS = 0.5
-PUSH_BALL_M = 0.15
+PUSH_CONTACT = 1.45
+PUSH_COS = 0.3
+PUSH_BALL_M = 0.10
+PUSH_MIN_SPEED_MPS = 0.1
 #: Field players keep their targets this many robot sizes outside the own goal area.
 AREA_CLEARANCE = 1.75
 #: A field player moving towards its own goal faster than NEAR_AREA_APPROACH_MPS (m/s) goes
@@ -331,6 +332,10 @@ class DefaultStrategy:
         if isinstance(cmd, GoToPose):
             if cmd.x < layout.edge_x and abs(cmd.y) < layout.side_y:
                 return GoToPose(layout.edge_x, cmd.y, cmd.theta, cmd.speed_mps)
+            if cmd.x < layout.edge_x and _crosses_area(layout, x, y, cmd.x, cmd.y):
+                # to the other side of the area (beside it): out to its edge first, or the
+                # straight way there runs along the area's front edge and grazes it
+                return GoToPose(layout.edge_x, cmd.y, None, cmd.speed_mps)
             return cmd
         if not isinstance(cmd, PlanTo):
             return cmd
@@ -419,6 +424,26 @@ class DefaultStrategy:
         return GoToPose(x, y, 0.0)
 
 
+def _crosses_area(layout: _Layout, x0: float, y0: float, x1: float, y1: float) -> bool:
+    """Whether the straight way from (x0, y0) to (x1, y1) (team frame, m) passes through the
+    own goal area grown by three quarters of a robot (Liang-Barsky clipping)."""
+    dx, dy = x1 - x0, y1 - y0
+    t0, t1 = 0.0, 1.0
+    for p, q in (
+        (dx, layout.inside_x - x0),
+        (dy, layout.inside_y - y0),
+        (-dy, layout.inside_y + y0),
+    ):
+        if p == 0.0:
+            if q < 0.0:
+                return False
+        elif p > 0.0:
+            t1 = min(t1, q / p)
+        else:
+            t0 = max(t0, q / p)
+    return t0 < t1
+
+
 def _keepers_ball(layout: _Layout, ball: tuple[float, float]) -> bool:
     """Whether ``ball`` (team frame, m) is in or just outside the own goal area: the keeper's."""
     return ball[0] <= layout.keepers_ball_x and abs(ball[1]) <= layout.keepers_ball_y
@@ -459,12 +484,17 @@ def _pushing(view: TeamView, robot: RobotView, cmd: Command) -> bool:
     bx, by = view.ball.x, view.ball.y
     if math.hypot(bx - robot.x, by - robot.y) < PUSH_BALL_M:
         return False
+    vx, vy = robot.vx, robot.vy
+    v = math.hypot(vx, vy)
     for other in (*view.own, *view.opponents):
         if other.id == robot.id:
             continue
         dx, dy = other.x - robot.x, other.y - robot.y
         d = math.hypot(dx, dy)
-        if d < contact and dx * ux + dy * uy > PUSH_COS * d * u:
+        if d < contact and (
+            dx * ux + dy * uy > PUSH_COS * d * u
+            or (v > PUSH_MIN_SPEED_MPS and dx * vx + dy * vy > PUSH_COS * d * v)
+        ):
             return math.hypot(bx - other.x, by - other.y) >= PUSH_BALL_M
     return False
 
