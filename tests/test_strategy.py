@@ -30,6 +30,7 @@ from mirosot_sim.strategy.default import (
     STUCK_S,
     WAIT_BESIDE_AREA,
     DefaultStrategy,
+    _facing_a_wall,
     _make_layout,
     _pushing,
 )
@@ -352,6 +353,23 @@ def test_the_supporter_keeps_its_distance_from_the_attacker_itself() -> None:
     assert (moved.y, moved.theta) == (block.y, block.theta)
     far = GoToPose(-0.2, -0.3, 0.0)
     assert DefaultStrategy._apart_from(far, attack, attacker, layout) == far
+
+
+@pytest.mark.parametrize(
+    ("y", "heading_deg", "pinned"),
+    [(-0.60, -70.0, True), (-0.60, 110.0, False), (-0.50, -70.0, False)],
+)
+def test_a_robot_facing_a_wall_it_touches_does_not_push_on_its_wheels(
+    y: float, heading_deg: float, pinned: bool
+) -> None:
+    """Seen in a full match: a field player at the side wall (centre 5 cm from it, within its
+    half diagonal of 5.3 cm) facing 70 degrees into it pushed a stuck ball on its wheels for
+    10 s: it could neither go on nor turn, and the referee gave a free ball. A robot that
+    faces a wall it touches is pinned (it strikes from a run-up instead); facing away, or clear
+    of the wall, it is not."""
+    r = robot("away2", 0.50, y, math.radians(heading_deg))
+    v = TeamView(0.0, "away", (r,), (), np.array([0.57, -0.63]), np.zeros(2), FIELD, CONFIG)
+    assert _facing_a_wall(v, r) is pinned
 
 
 def test_going_round_a_ball_in_a_corner_aims_at_reachable_points() -> None:

@@ -108,6 +108,9 @@ UNSTICK_PROBE_M = 0.12
 #: the robot-ball line), turning at most PUSH_TURN_RAD_S while it does.
 UNSTICK_BEHIND_COS = 0.5
 PUSH_TURN_RAD_S = 8.0
+#: ... unless a step of WALL_STEP_M (m) ahead would bring its centre within its half diagonal
+#: of a wall: pinned there, it strikes from a run-up instead.
+WALL_STEP_M = 0.01
 
 
 class _Layout(NamedTuple):
@@ -251,7 +254,13 @@ class DefaultStrategy:
         # a field player's push must not carry it into its own goal area
         px, py = robot.x + UNSTICK_PROBE_M * dx / d, robot.y + UNSTICK_PROBE_M * dy / d
         into_area = px < layout.inside_x and abs(py) < layout.inside_y
-        if behind and gap < UNSTICK_RAM_M and (robot is view.own[0] or not into_area):
+        pinned = _facing_a_wall(view, robot)
+        if (
+            behind
+            and gap < UNSTICK_RAM_M
+            and (robot is view.own[0] or not into_area)
+            and not pinned
+        ):
             return _push(view, robot, ball, aim)
         return self._striker(robot.id).hit(ball, aim, UNSTICK_SPEED_MPS, view, robot)
 
@@ -506,6 +515,18 @@ def _ball_between(view: TeamView, robot: RobotView, dx: float, dy: float, d: flo
     b = math.hypot(bx, by)
     carried = b < actions.contact_offset(view.config) + BALL_CARRIED_M
     return carried and b < d and bx * dx + by * dy > BALL_BETWEEN_COS * b * d
+
+
+def _facing_a_wall(view: TeamView, robot: RobotView) -> bool:
+    """Whether ``robot`` may have a corner on a wall and faces into it (the pilot's test for a
+    pose): pushing on the wheels it can neither go on nor turn (seen: a push held for 10 s
+    against the side wall beside a ball pinned there, a free ball); a strike backs off first."""
+    reach = view.config.robot.size_m / math.sqrt(2.0)
+    field = view.field
+    if field.clear_of_walls(robot.x, robot.y, reach + WALL_STEP_M):
+        return False
+    dx, dy = WALL_STEP_M * math.cos(robot.theta), WALL_STEP_M * math.sin(robot.theta)
+    return not field.clear_of_walls(robot.x + dx, robot.y + dy, reach)
 
 
 def _ram(
