@@ -27,13 +27,21 @@ LOSS = wheel_loss_force(CONFIG)  # 0.144 N per wheel: rolling resistance and dri
 Y = 0.35  # a lane clear of the goals
 
 
+#: A wheel slips when its contact point moves faster than this (m/s) relative to the wheel:
+#: pymunk's iterative solver leaves gripping contacts a residual of up to 1.6 mm/s (measured
+#: over a 600 s match, forces 0.5-0.98 mu N: static friction with the solver's error).
+SLIPPING_MPS = 2e-3
+
+
 class Coulomb:
-    """Checks every substep of a world: no wheel's force above mu N, none along its slip."""
+    """Checks every substep of a world: no wheel's force above mu N; a slipping wheel's force
+    mu N and none along its slip."""
 
     def __init__(self, world: World) -> None:
         self.world = world
         self.max_force_ratio = 0.0
         self.max_along_slip = 0.0  # largest dot(force, slip) / (|force| |slip|) while slipping
+        self.min_slipping_force_ratio = 1.0  # smallest |force| / mu N while slipping
         self.slipping = 0
         post = world._post_step
 
@@ -43,17 +51,20 @@ class Coulomb:
             force, slip = s.wheel_force, s.wheel_slip
             f, v = np.linalg.norm(force, axis=-1), np.linalg.norm(slip, axis=-1)
             self.max_force_ratio = max(self.max_force_ratio, float(f.max()) / MU_N)
-            moving = v > 1e-3
+            moving = v > SLIPPING_MPS
             self.slipping += int(moving.sum())
             if moving.any():
                 cos = (force * slip).sum(-1)[moving] / (v[moving] * np.maximum(f[moving], 1e-12))
                 self.max_along_slip = max(self.max_along_slip, float(cos.max()))
+                ratio = float(f[moving].min()) / MU_N
+                self.min_slipping_force_ratio = min(self.min_slipping_force_ratio, ratio)
 
         world._post_step = checked
 
     def assert_held(self) -> None:
         assert self.max_force_ratio <= 1.0 + 1e-9
         assert self.max_along_slip <= 0.0
+        assert self.min_slipping_force_ratio >= 0.99
         assert self.slipping > 0
 
 
@@ -168,7 +179,7 @@ def test_coulomb_holds_at_every_wheel_substep_of_a_match() -> None:
     """20 s of a default match (robots meet, push, hit walls): 4800 substeps x 12 wheels."""
     check = match_coulomb(20.0)
     check.assert_held()
-    assert check.slipping > 2000  # measured 4971 slipping wheel-steps (over 1 mm/s)
+    assert check.slipping > 2000  # measured about 4900 slipping wheel-steps
 
 
 @pytest.mark.slow
