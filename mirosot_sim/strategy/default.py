@@ -14,6 +14,11 @@ Roles each tick, in the team's own frame (own goal at -x):
 A ball that has not moved for STUCK_S (robots crowding it, pinning it at a wall, or no robot
 able to line up behind it) is pushed loose along the line the robot reaches it on, before the
 referee's stalemate (a free ball) or goalkeeper rule (a penalty) stops play.
+
+Field players do not push: one going to a pose holds rather than drive into a robot it touches
+away from the ball (pushing wheels spin, the pushed robot's are dragged: most of a match's
+skid), the supporter keeps its distance from the attacker, and nobody shoves an opponent into
+its goal area beside its keeper.
 """
 
 from __future__ import annotations
