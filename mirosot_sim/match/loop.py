@@ -591,11 +591,13 @@ class Match:
         )
 
     def _observe(self, snap: Snapshot) -> None:
-        d = self._digest
-        d.update(snap.robot_pose.tobytes())
-        d.update(snap.robot_velocity.tobytes())
-        d.update(snap.ball_position.tobytes())
-        d.update(snap.ball_velocity.tobytes())
+        # the four arrays' bytes one after the other, as four updates would hash them
+        self._digest.update(
+            np.concatenate(
+                (snap.robot_pose, snap.robot_velocity, snap.ball_position, snap.ball_velocity),
+                axis=None,
+            ).tobytes()
+        )
         self._ticks += 1
         skid2 = SKID_SLIP_MPS * SKID_SLIP_MPS
         skidding = sum(  # robots with a wheel slipping faster than SKID_SLIP_MPS

@@ -281,6 +281,11 @@ class Pilot:
 
     def _stop(self) -> tuple[float, float]:
         """Brake within traction (rather than locking the wheels)."""
+        if self.last_v == 0.0 and self.last_omega == 0.0:
+            # at rest already (a held robot, most ticks): the shaping and the wheel limit would
+            # give exact zeros, whatever the limits
+            self.last_v = self.last_omega = 0.0
+            return 0.0, 0.0
         v, omega = self.within_traction(0.0, 0.0)
         return self._wheels(v, omega)
 

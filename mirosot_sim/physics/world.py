@@ -305,15 +305,15 @@ class World:
         slip = self.robots.wheel_slip(rows)  # also puts the wheel speeds into the robots' rows
         rows.setflags(write=False)
         slip.setflags(write=False)
-        return Snapshot(
-            t_s=self.steps / self._rate,
-            robot_ids=self.robot_ids,
-            robot_pose=rows[0:n, 0:3],
-            robot_velocity=rows[0:n, 3:6],
-            wheel_speed=rows[0:n, WHEEL_COLUMNS],
-            wheel_slip=slip,
-            ball_position=rows[n, 0:2],
-            ball_velocity=rows[n, 3:5],
-            last_touch=self.last_touch,
-            robot_collisions=self.robot_collisions,
+        return Snapshot(  # positional, in field order: measurably cheaper than keywords
+            self.steps / self._rate,  # t_s
+            self.robot_ids,
+            rows[0:n, 0:3],  # robot_pose
+            rows[0:n, 3:6],  # robot_velocity
+            rows[0:n, WHEEL_COLUMNS],  # wheel_speed
+            slip,  # wheel_slip
+            rows[n, 0:2],  # ball_position
+            rows[n, 3:5],  # ball_velocity
+            self.last_touch,
+            self.robot_collisions,
         )
