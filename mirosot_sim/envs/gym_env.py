@@ -16,6 +16,7 @@ import numpy as np
 from mirosot_sim.envs import layout as obs_layout
 from mirosot_sim.envs.rendering import FrameRenderer, check_render_mode, render_modes
 from mirosot_sim.envs.session import TEAMS, Session, options, resolve_scenario
+from mirosot_sim.envs.spaces import ActionBox
 from mirosot_sim.match.scenario import Scenario
 
 #: Seeds a reset draws for its match from the env's generator: [0, MATCH_SEEDS).
@@ -71,7 +72,7 @@ class MiroSotEnv(gym.Env[np.ndarray, np.ndarray]):
         self.layout = session.layout(team)
         self.robots = tuple(session.team_robots[team])
         codec = session.codecs[team]
-        self.action_space = gym.spaces.Box(-1.0, 1.0, (codec.size,), np.float32)
+        self.action_space = ActionBox(-1.0, 1.0, (codec.size,), np.float32)
         self.observation_space = gym.spaces.Box(-1.0, 1.0, (self.layout.size,), np.float32)
         self.observation_labels = obs_layout.labels(session.robot_ids, self.layout.rows.tolist())
         self.render_mode = check_render_mode(render_mode)

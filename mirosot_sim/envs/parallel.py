@@ -24,6 +24,7 @@ from pettingzoo.utils.env import AECEnv
 
 from mirosot_sim.envs.rendering import FrameRenderer, check_render_mode, render_modes
 from mirosot_sim.envs.session import TEAMS, Session, options, resolve_scenario
+from mirosot_sim.envs.spaces import ActionBox
 from mirosot_sim.match.scenario import Scenario
 from mirosot_sim.strategy.commands import Command
 from mirosot_sim.teams import team_of
@@ -70,7 +71,7 @@ class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ign
         self._layouts = {rid: session.layout(self._team[rid], rid) for rid in self.possible_agents}
         block = session.codecs[self._team[self.possible_agents[0]]].block
         self._action_spaces = {
-            rid: spaces.Box(-1.0, 1.0, (block,), np.float32) for rid in self.possible_agents
+            rid: ActionBox(-1.0, 1.0, (block,), np.float32) for rid in self.possible_agents
         }
         self._observation_spaces = {
             rid: spaces.Box(-1.0, 1.0, (lay.size,), np.float32)
