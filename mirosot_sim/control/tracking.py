@@ -124,6 +124,16 @@ def go_to_pose_one(
     gx, gy, g_theta = goal
     dx, dy = gx - x, gy - y
     rho = math.hypot(dx, dy)
+    if rho <= settings.position_tolerance_m:  # arrived: turn on the spot, then stop
+        heading_error = wrap_angle(g_theta - theta)
+        if abs(heading_error) <= settings.heading_tolerance_rad:
+            return 0.0, 0.0
+        turn_cap = min(
+            settings.max_omega_rad_s,
+            math.sqrt(2.0 * settings.max_angular_accel_rad_s2 * abs(heading_error)),
+        )
+        return 0.0, min(max(settings.turn_gain_1_s * heading_error, -turn_cap), turn_cap)
+
     line_of_sight = math.atan2(dy, dx)
     alpha = wrap_angle(line_of_sight - theta)
     goal_heading = g_theta
@@ -148,16 +158,4 @@ def go_to_pose_one(
         speed_cap / max(abs(v), 1e-300),
         settings.max_omega_rad_s / max(abs(omega), 1e-300),
     )
-    v = direction * v * scale
-    omega = omega * scale
-
-    heading_error = wrap_angle(g_theta - theta)
-    turn_cap = min(
-        settings.max_omega_rad_s,
-        math.sqrt(2.0 * settings.max_angular_accel_rad_s2 * abs(heading_error)),
-    )
-    turn = min(max(settings.turn_gain_1_s * heading_error, -turn_cap), turn_cap)
-    if rho <= settings.position_tolerance_m:  # arrived: turn on the spot, then stop
-        done = abs(heading_error) <= settings.heading_tolerance_rad
-        return 0.0, 0.0 if done else turn
-    return v, omega
+    return direction * v * scale, omega * scale

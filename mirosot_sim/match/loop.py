@@ -186,6 +186,13 @@ class Match:
         self._is_home = [team_of(rid) == HOME for rid in self.robot_ids]
         self._team_ids = {t: [r for r in self.robot_ids if team_of(r) == t] for t in TEAMS}
         self._own: dict[str, frozenset[str]] = {t: frozenset(i) for t, i in self._team_ids.items()}
+        #: The external teams' robots, by id: the robots ``step`` may command.
+        self._external_team: dict[str, str] = {
+            rid: team
+            for team in TEAMS
+            if team in self.external_teams
+            for rid in self._team_ids[team]
+        }
         self._limits = CommandLimits.of(cfg)
         self._budget = DecideBudget(cfg.strategy.decide_budget_s)
         self._robot_radius = cfg.robot.size_m * math.sqrt(2.0) / 2.0  # r_ob of Eq. (21b)
@@ -329,10 +336,10 @@ class Match:
     def _give(self, commands: Mapping[str, Command]) -> None:
         """Check the external teams' new commands, then make them their robots' orders."""
         given: list[tuple[str, str, Command]] = []
+        external = self._external_team
         for rid, cmd in commands.items():
-            team: str | None = team_of(rid) if rid in self.robot_ids else None
-            if team is None or team not in self.external_teams:
-                external = [r for t in TEAMS if t in self.external_teams for r in self._team_ids[t]]
+            team = external.get(rid)
+            if team is None:
                 raise ValueError(
                     f"{rid!r} is not a robot of an external team; "
                     f"their robots here: {', '.join(external) or 'none'}"

@@ -57,6 +57,11 @@ def wrap_angles(angle: FloatArray, out: FloatArray | None = None) -> FloatArray:
     """
     if out is None:
         return np.asarray((angle + math.pi) % TAU - math.pi, dtype=np.float64)
+    if out is angle:  # in place (the usual call): the operators are cheaper calls than out=
+        out += _PI_ARRAY
+        out %= _TAU_ARRAY
+        out -= _PI_ARRAY
+        return out
     np.add(angle, _PI_ARRAY, out=out)
     np.remainder(out, _TAU_ARRAY, out=out)
     np.subtract(out, _PI_ARRAY, out=out)

@@ -153,6 +153,7 @@ class Estimator:
         self._robot_tracked = frozen(self._tracked[:n].copy())  # the estimate's, shared
         self._ball_tracked = False
         self._unseen_frames = np.zeros(m, dtype=np.int64)
+        self._coasting = False  # some of _unseen_frames may be non-zero
         # The estimate's arrays, gathered from the filter in one call: robot poses (lagged value),
         # robot velocities (rate), ball position (lagged value), ball velocity (rate).
         lagged, rate = 5 * c, 2 * c
@@ -266,9 +267,12 @@ class Estimator:
         self._apply_gains(k0, k1, innovation)
         wrap_angles(self._value_heading, out=self._value_heading)
         if seen is None:
-            self._unseen_frames.fill(0)
+            if self._coasting:
+                self._unseen_frames.fill(0)
+                self._coasting = False
         else:
             self._unseen_frames = unseen_frames
+            self._coasting = True
         return True
 
     def _seen_objects(self, det: Detections) -> BoolArray:
@@ -340,6 +344,7 @@ class Estimator:
 
         # Coasting and loss.
         self._unseen_frames = np.where(seen_object, 0, self._unseen_frames + 1)
+        self._coasting = True
         self._tracked = (self._tracked | init_object) & (
             self._unseen_frames <= self._max_coast_frames
         )
