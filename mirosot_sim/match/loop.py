@@ -186,6 +186,13 @@ class Match:
         self._is_home = [team_of(rid) == HOME for rid in self.robot_ids]
         self._team_ids = {t: [r for r in self.robot_ids if team_of(r) == t] for t in TEAMS}
         self._own: dict[str, frozenset[str]] = {t: frozenset(i) for t, i in self._team_ids.items()}
+        #: The external teams' robots, by id: the robots ``step`` may command.
+        self._external_team: dict[str, str] = {
+            rid: team
+            for team in TEAMS
+            if team in self.external_teams
+            for rid in self._team_ids[team]
+        }
         self._limits = CommandLimits.of(cfg)
         self._budget = DecideBudget(cfg.strategy.decide_budget_s)
         self._robot_radius = cfg.robot.size_m * math.sqrt(2.0) / 2.0  # r_ob of Eq. (21b)
@@ -329,10 +336,10 @@ class Match:
     def _give(self, commands: Mapping[str, Command]) -> None:
         """Check the external teams' new commands, then make them their robots' orders."""
         given: list[tuple[str, str, Command]] = []
+        external = self._external_team
         for rid, cmd in commands.items():
-            team: str | None = team_of(rid) if rid in self.robot_ids else None
-            if team is None or team not in self.external_teams:
-                external = [r for t in TEAMS if t in self.external_teams for r in self._team_ids[t]]
+            team = external.get(rid)
+            if team is None:
                 raise ValueError(
                     f"{rid!r} is not a robot of an external team; "
                     f"their robots here: {', '.join(external) or 'none'}"
@@ -591,11 +598,13 @@ class Match:
         )
 
     def _observe(self, snap: Snapshot) -> None:
-        d = self._digest
-        d.update(snap.robot_pose.tobytes())
-        d.update(snap.robot_velocity.tobytes())
-        d.update(snap.ball_position.tobytes())
-        d.update(snap.ball_velocity.tobytes())
+        # the four arrays' bytes one after the other, as four updates would hash them
+        self._digest.update(
+            np.concatenate(
+                (snap.robot_pose, snap.robot_velocity, snap.ball_position, snap.ball_velocity),
+                axis=None,
+            ).tobytes()
+        )
         self._ticks += 1
         skid2 = SKID_SLIP_MPS * SKID_SLIP_MPS
         skidding = sum(  # robots with a wheel slipping faster than SKID_SLIP_MPS
