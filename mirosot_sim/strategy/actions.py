@@ -104,6 +104,8 @@ def ball_velocity_after_hit(
     return ux + dv_n * c - dv_t * s, uy + dv_n * s + dv_t * c
 
 
+SQRT2 = math.sqrt(2.0)
+
 #: Fixed-point iterations of :func:`strike_for` (the friction term converges in two or three).
 STRIKE_ITERATIONS = 4
 
@@ -170,7 +172,7 @@ def hit_command(
         theta2 = reachable_direction(ball, theta2, d, config.robot.size_m, field)
     if robot is not None:
         half = 0.5 * config.robot.size_m
-        turn = half * math.sqrt(2.0) + TURN_MARGIN_M  # where a robot can turn round
+        turn = half * SQRT2 + TURN_MARGIN_M  # where a robot can turn round
         run_up = d + RUN_UP_M  # the line-up point: behind the ball, where the robot can turn
         if field is not None:
             run_up = back_line_reach(ball, theta2, run_up, turn, field)
@@ -210,13 +212,25 @@ def back_line_reach(
     hl, hw = field.half_length - margin, field.half_width - margin
     cut = field.half_length + field.half_width - field.config.corner_leg_m - margin * math.sqrt(2.0)
     low, high = 0.0, most
-    bounds = [(-c, hl - bx), (c, hl + bx), (-s, hw - by), (s, hw + by)]
-    bounds += [(-(sx * c + sy * s), cut - sx * bx - sy * by) for sx in (1, -1) for sy in (1, -1)]
+    bounds = (  # the walls, then the corner cuts (x, y signs: ++, +-, -+, --)
+        (-c, hl - bx),
+        (c, hl + bx),
+        (-s, hw - by),
+        (s, hw + by),
+        (-(c + s), cut - bx - by),
+        (-(c - s), cut - bx + by),
+        (-(s - c), cut + bx - by),
+        (c + s, cut + bx + by),
+    )
     for k, r in bounds:
         if k > 0.0:
-            high = min(high, r / k)
+            t = r / k
+            if t < high:
+                high = t
         elif k < 0.0:
-            low = max(low, r / k)
+            t = r / k
+            if t > low:
+                low = t
         elif r < 0.0:
             return 0.0
     return high if high >= low else 0.0
