@@ -32,13 +32,14 @@ from __future__ import annotations
 import hashlib
 import math
 import time
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
+from mirosot_sim.config import Config
 from mirosot_sim.errors import quote
 from mirosot_sim.field import Field
 from mirosot_sim.geometry import TAU
@@ -53,7 +54,7 @@ from mirosot_sim.match.referee import Referee
 from mirosot_sim.match.scenario import Scenario
 from mirosot_sim.match.script import BallAction, ScriptCommand, Timeline
 from mirosot_sim.physics import World
-from mirosot_sim.physics.snapshot import Snapshot
+from mirosot_sim.physics.snapshot import FloatArray, Snapshot
 from mirosot_sim.strategy.actions import Striker
 from mirosot_sim.strategy.base import RobotView, Strategy, TeamView
 from mirosot_sim.strategy.commands import (
@@ -583,7 +584,7 @@ class Match:
             own, opponents, other = rows.home, rows.away, AWAY
         else:
             own, opponents, other = rows.away, rows.home, HOME
-        return TeamView(  # positional, in field order: measurably cheaper than keywords
+        return _team_view(  # positional, in field order
             t_s,
             team,
             own,
@@ -598,13 +599,11 @@ class Match:
         )
 
     def _observe(self, snap: Snapshot) -> None:
-        # the four arrays' bytes one after the other, as four updates would hash them
-        self._digest.update(
-            np.concatenate(
-                (snap.robot_pose, snap.robot_velocity, snap.ball_position, snap.ball_velocity),
-                axis=None,
-            ).tobytes()
-        )
+        d = self._digest
+        d.update(snap.robot_pose.tobytes())
+        d.update(snap.robot_velocity.tobytes())
+        d.update(snap.ball_position.tobytes())
+        d.update(snap.ball_velocity.tobytes())
         self._ticks += 1
         skid2 = SKID_SLIP_MPS * SKID_SLIP_MPS
         skidding = sum(  # robots with a wheel slipping faster than SKID_SLIP_MPS
@@ -671,6 +670,53 @@ class Match:
             digest=self._digest.hexdigest(),
             error=error,
         )
+
+
+def _new_team_view(
+    t_s: float,
+    team: str,
+    own: tuple[RobotView, ...],
+    opponents: tuple[RobotView, ...],
+    ball_position: FloatArray,
+    ball_velocity: FloatArray,
+    field: Field,
+    config: Config,
+    score_own: int,
+    score_opponent: int,
+    restart: str | None,
+) -> TeamView:
+    """``TeamView(...)`` without its frozen dataclass ``__init__``, which sets each of the 11
+    fields with its own ``object.__setattr__`` call (about 12,000 instructions more per view, 1 %
+    of a tick): a new instance whose ``__dict__`` gets the fields, which is all that ``__init__``
+    does. Used only while these parameters are TeamView's fields, in order (:func:`_team_view`)."""
+    view = object.__new__(TeamView)
+    view.__dict__.update(
+        t_s=t_s,
+        team=team,
+        own=own,
+        opponents=opponents,
+        ball_position=ball_position,
+        ball_velocity=ball_velocity,
+        field=field,
+        config=config,
+        score_own=score_own,
+        score_opponent=score_opponent,
+        restart=restart,
+    )
+    return view
+
+
+def _team_view_maker() -> Callable[..., TeamView]:
+    """:func:`_new_team_view` while it makes what ``TeamView(...)`` makes (the same fields in the
+    same order, no ``__post_init__``, no slots), else TeamView itself."""
+    names = tuple(f.name for f in fields(TeamView))
+    params = _new_team_view.__code__.co_varnames[: _new_team_view.__code__.co_argcount]
+    if names != params or hasattr(TeamView, "__post_init__") or "__slots__" in vars(TeamView):
+        return TeamView
+    return _new_team_view
+
+
+_team_view = _team_view_maker()
 
 
 def _written_at(function: Any) -> str:

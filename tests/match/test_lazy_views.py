@@ -4,7 +4,9 @@ each frame's rows only when a view of that frame is asked for; the results are t
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import fields
 
+from mirosot_sim.match import loop
 from mirosot_sim.match.loop import Match
 from mirosot_sim.strategy.base import TeamView
 from mirosot_sim.strategy.commands import Command, HitBall
@@ -59,3 +61,15 @@ def test_the_rows_of_one_frame_are_those_of_both_built_at_once() -> None:
     assert away.ball_position.tolist() == (-home.ball_position).tolist()
     view = match.view("away")  # the strategy's view: its own robot, in its frame
     assert view.own == away.away and view.opponents == away.home
+
+
+def test_a_view_is_the_team_view_its_constructor_makes() -> None:
+    match = Match(STRIKE, seed=5)
+    for _ in range(10):
+        match.step()
+    assert loop._team_view is loop._new_team_view  # the fast one: TeamView's fields unchanged
+    for team in ("home", "away"):
+        view = match.view(team)
+        made = TeamView(*(getattr(view, f.name) for f in fields(TeamView)))
+        assert type(view) is TeamView and view == made and vars(view) == vars(made)
+        assert view.ball == made.ball  # the lazily worked-out ball, as on a constructed view
