@@ -34,7 +34,7 @@ rest, so they oppose the wheel's turn at the end of the step and hold a wheel at
 a smaller drive (static friction).
 
 Every number here is per substep and vectorised over the N robots' 2N wheels (left, right): a
-substep is 8 numpy calls on small arrays, three of them matrix products with constant matrices.
+substep is 6 numpy calls on small arrays, four of them matrix products with constant matrices.
 
 The state buffer this module reads and writes is the world's batched body array: one row
 ``[angle, x, y, vx, vy, omega]`` per body, the N robots first, then the ball, then the 2N probes
@@ -69,17 +69,17 @@ PROBE_MASS_RATIO = 1.0e5
 PROBE_ARM_M = 1.0
 
 # Rows of the work array Z (features x robots, so that every feature is a contiguous row): the
-# wheels' surface speeds, the speed loops' offsets (u_ff/w + K) w_set, the wheels' loads in the
-# last substep (the ground's longitudinal force and the losses' together, as the wheel felt
-# them), the motor commands, the heading during the solve, the wheels' free speeds. Each matrix
-# product reads rows before the ones it writes.
-_W = slice(0, 2)
-_OFFSET = slice(2, 4)
-_F = slice(4, 6)
+# speed loops' offsets (u_ff/w + K) w_set, the wheels' free speeds (of the last substep until
+# this one's are computed: with the wheels' speeds they give the loads the wheels felt, the
+# ground's longitudinal force and the losses' together, d (free - w) / dt), the wheels' surface
+# speeds, the motor commands, the heading during the solve. No matrix product's output overlaps
+# its input rows.
+_OFFSET = slice(0, 2)
+_FREE = slice(2, 4)
+_W = slice(4, 6)
 _U = slice(6, 8)
 _THETA = 8
-_FREE = slice(9, 11)
-_Z_ROWS = 11
+_Z_ROWS = 9
 
 
 def _clip_min_max(x: FloatArray, low: FloatArray, high: FloatArray, out: FloatArray) -> FloatArray:
@@ -178,7 +178,7 @@ class RobotFleet:
         self._z = np.zeros((_Z_ROWS, n))
         z = self._z
         self._zt = z.T
-        self._zw, self._zoff, self._zf, self._zu = z[_W], z[_OFFSET], z[_F], z[_U]
+        self._zw, self._zoff, self._zu = z[_W], z[_OFFSET], z[_U]
         self._ztheta, self._zfree = z[_THETA], z[_FREE]
         self._zw_t = self._zw.T
         self._clip = clip_function()  # the motor commands' clip to [-1, 1], one call
@@ -192,19 +192,19 @@ class RobotFleet:
         self._e_theta[ANGLE] = 1.0
         self._e_theta[OMEGA] = self.dt
         self._direct = False  # True: commands set by set_motor_commands, no speed loop
-        # The speed loop's unclipped command from [w, off, F_prev], and the free speed from
-        # [w, off, F, u] (rows out).
+        # The speed loop's unclipped command from [off, free, w] (the load the wheel felt in the
+        # last substep is (d / dt) (free - w)), and the free speed from [w, u] (rows out).
         a_w, a_off, a_f = c.loop_row
-        self._loop_matrix = np.zeros((2, _F.stop))
-        self._free_matrix = np.zeros((2, _U.stop))
-        for wheel in range(2):
-            self._loop_matrix[wheel, _W.start + wheel] = a_w
-            self._loop_matrix[wheel, _OFFSET.start + wheel] = a_off
-            self._loop_matrix[wheel, _F.start + wheel] = a_f
-            self._free_matrix[wheel, _W.start + wheel] = c.wheel_mass_kg / c.solve_mass_kg
-            self._free_matrix[wheel, _U.start + wheel] = c.drive_impulse_ns / c.solve_mass_kg
-        self._z_loop, self._z_free = z[0 : _F.stop], z[0 : _U.stop]
         self._mass_per_dt = c.solve_mass_kg / self.dt
+        self._loop_matrix = np.zeros((2, _W.stop))
+        self._free_matrix = np.zeros((2, _U.stop - _W.start))
+        for wheel in range(2):
+            self._loop_matrix[wheel, _OFFSET.start + wheel] = a_off
+            self._loop_matrix[wheel, _FREE.start + wheel] = a_f * self._mass_per_dt
+            self._loop_matrix[wheel, _W.start + wheel] = a_w - a_f * self._mass_per_dt
+            self._free_matrix[wheel, wheel] = c.wheel_mass_kg / c.solve_mass_kg
+            self._free_matrix[wheel, 2 + wheel] = c.drive_impulse_ns / c.solve_mass_kg
+        self._z_loop, self._z_free = z[0 : _W.stop], z[_W.start : _U.stop]
         # Probe rows from Z: angle theta' + free dt / arm (it turns back to the heading theta'
         # during the step, since pymunk moves bodies before it solves), omega = -free / arm.
         rows = np.zeros((_Z_ROWS, 2 * STATE_COLUMNS))
@@ -241,20 +241,13 @@ class RobotFleet:
     def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
         """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
         calls them once each; local names cost less than this object's attributes)."""
-        dot, multiply, subtract, clip, arm = (
-            np.dot,
-            np.multiply,
-            np.subtract,
-            self._clip,
-            PROBE_ARM_M,
-        )
+        dot, multiply, clip, arm = np.dot, np.multiply, self._clip, PROBE_ARM_M
         robots, e_theta, ztheta, zt = self._robots, self._e_theta, self._ztheta, self._zt
-        low, high, zu, zw, zf, zfree = (
+        low, high, zu, zw, zfree = (
             self._minus_one,
             self._one,
             self._zu,
             self._zw,
-            self._zf,
             self._zfree,
         )
         loop_matrix, z_loop, free_matrix, z_free = (
@@ -268,7 +261,6 @@ class RobotFleet:
             self._probe_matrix,
             self._probe_omega_t,
         )
-        mass_per_dt = self._mass_per_dt
 
         def pre_step() -> None:
             """The commands, the wheels' free speeds, and the probes' rows in the state buffer."""
@@ -280,10 +272,8 @@ class RobotFleet:
             dot(zt, probe_matrix, out=probe_rows)
 
         def post_step() -> None:
-            """The wheels' speeds after the step, and the ground forces the solver applied."""
+            """The wheels' speeds after the step: their probes' anchor speeds."""
             multiply(probe_omega_t, -arm, out=zw)
-            subtract(zfree, zw, out=zf)
-            multiply(zf, mass_per_dt, out=zf)
 
         return pre_step, post_step
 
@@ -323,7 +313,8 @@ class RobotFleet:
     def wheel_loads(self) -> FloatArray:
         """The load (N, 2) on each wheel in the last step: the ground's longitudinal force and the
         losses', as the wheel felt them (N), ``d (free - w') / dt``; a copy."""
-        return self._zf.T.copy()
+        loads: FloatArray = (self._zfree.T - self._zw.T) * self._mass_per_dt
+        return loads
 
     def wheel_forces_xy(self) -> FloatArray:
         """Ground force (N, 2, 2) on each robot at each wheel [left, right] in the last step, in
@@ -350,7 +341,7 @@ class RobotFleet:
     def set_wheel_speeds(self, index: int, left: float, right: float) -> None:
         """Set one robot's wheel surface speeds (m/s), as when it is placed."""
         self._zw[:, index] = (left, right)
-        self._zf[:, index] = 0.0
+        self._zfree[:, index] = (left, right)  # no load
 
     def rolling_wheel_speeds(
         self, theta: float, vx: float, vy: float, omega: float
