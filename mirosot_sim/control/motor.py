@@ -143,8 +143,10 @@ class WheelCoupling:
     F_stall K)`` = 0.70 per substep, dies out. The clip keeps a saturated motor exact.
 
     Losses (both zero-able): rolling resistance ``c_rr N`` (``N = m g / 2`` per wheel) and the
-    drivetrain's Coulomb friction ``tau_f / r``, both opposing the wheel's rotation; their
-    impulse comes out of the free momentum, never past zero (static friction).
+    drivetrain's Coulomb friction ``tau_f / r``, together ``loss_force_n``, both opposing the
+    wheel's turn: the physics solves them with the contacts, as a friction-capped rotary
+    constraint on the probe (static friction included), so the free speed does not include
+    them.
     """
 
     solve_mass_kg: float  # m_w + dt c: the wheel in the solve

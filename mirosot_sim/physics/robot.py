@@ -59,6 +59,7 @@ import pymunk
 from mirosot_sim.config.schema import Config
 from mirosot_sim.control.motor import WheelCoupling, WheelMotor
 from mirosot_sim.physics.bodyio import ANGLE, OMEGA, STATE_COLUMNS, VX, VY, X, Y
+from mirosot_sim.physics.snapshot import robot_frame
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -304,10 +305,7 @@ class RobotFleet:
     @property
     def ground_forces(self) -> FloatArray:
         """Longitudinal ground force (N, 2) on each robot at each wheel in the last step (N)."""
-        f = self.wheel_forces_xy()
-        theta = self._robots[:, ANGLE : ANGLE + 1]
-        forces: FloatArray = f[:, :, 0] * np.cos(theta) + f[:, :, 1] * np.sin(theta)
-        return forces
+        return robot_frame(self.wheel_forces_xy(), self._robots[:, ANGLE])[:, :, 0]
 
     @property
     def wheel_loads(self) -> FloatArray:

@@ -55,10 +55,15 @@ class Snapshot:
         last physics step, in the robot's frame [longitudinal, lateral] (N), as ``wheel_slip``.
         Coulomb: ``dot(wheel_force, wheel_slip) <= 0``, and ``|wheel_force| <= mu m g / 2``
         (equal while the wheel slips)."""
-        theta = self.robot_pose[:, 2:3]
-        c, s = np.cos(theta), np.sin(theta)
-        fx, fy = self.wheel_force_xy[:, :, 0], self.wheel_force_xy[:, :, 1]
-        return np.stack([fx * c + fy * s, fy * c - fx * s], axis=-1)
+        return robot_frame(self.wheel_force_xy, self.robot_pose[:, 2])
 
     def index(self, robot_id: str) -> int:
         return self.robot_ids.index(robot_id)
+
+
+def robot_frame(vectors_xy: FloatArray, theta: FloatArray) -> FloatArray:
+    """Per-wheel vectors (N, 2, 2) [left, right] x [x, y] in the field frame turned into each
+    robot's frame [along the heading ``theta`` (N,), to its left]."""
+    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    x, y = vectors_xy[:, :, 0], vectors_xy[:, :, 1]
+    return np.stack([x * c + y * s, y * c - x * s], axis=-1)

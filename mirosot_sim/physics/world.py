@@ -305,8 +305,10 @@ class World:
         n = self._count
         rows = observe(self._observed)  # [x, y, theta, vx, vy, omega, ...]: robots, ball
         slip = self.robots.wheel_slip(rows)  # also puts the wheel speeds into the robots' rows
+        forces = self.robots.wheel_forces_xy()
         rows.setflags(write=False)
         slip.setflags(write=False)
+        forces.setflags(write=False)
         return Snapshot(  # positional, in field order: measurably cheaper than keywords
             self.steps / self._rate,  # t_s
             self.robot_ids,
@@ -314,7 +316,7 @@ class World:
             rows[0:n, 3:6],  # robot_velocity
             rows[0:n, WHEEL_COLUMNS],  # wheel_speed
             slip,  # wheel_slip
-            self.robots.wheel_forces_xy(),  # wheel_force_xy
+            forces,  # wheel_force_xy
             rows[n, 0:2],  # ball_position
             rows[n, 3:5],  # ball_velocity
             self.last_touch,

@@ -174,7 +174,7 @@ def test_a_coasting_robot_stops_where_its_losses_say() -> None:
         stepwise += v * DT
         v = max(((m_w + half) * v - DT * loss) / (half + m_w + DT * c), 0.0)
     assert s.robot_pose[0, 0] + 0.5 == pytest.approx(stepwise, rel=1e-4)
-    assert np.abs(s.robot_velocity[0]).max() == 0.0 or np.abs(s.robot_velocity[0]).max() < 1e-9
+    assert np.abs(s.robot_velocity[0]).max() < 1e-9
     assert np.abs(s.wheel_speed[0]).max() < 1e-9  # held by the friction, not creeping
 
 
