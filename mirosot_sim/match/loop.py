@@ -404,7 +404,7 @@ class Match:
         for row, pilot in enumerate(self._pilot_list):  # rows: robot_ids order
             pilot.set_command(commands.get(pilot.robot_id, pilot.command))
             targets.extend(pilot.drive(t, poses[row], velocities[row], scene, row))
-        self.world.set_wheel_targets(np.array(targets, dtype=np.float64).reshape(-1, 2))
+        self.world.set_wheel_target_list(targets)
         goal_side = self.world.step_tick()
         self.restart = None
         snap = self.world.snapshot()

@@ -116,6 +116,30 @@ def clip_function() -> Callable[..., FloatArray]:
     return clip
 
 
+def dot_function() -> Callable[..., FloatArray]:
+    """``np.dot`` without its ``__array_function__`` dispatch, or ``np.dot`` itself.
+
+    ``np.dot`` first calls a Python dispatcher (for other array libraries' overrides) before
+    its C implementation: about 0.2 microseconds a call, a third of a small product's cost, and
+    a substep makes four. numpy keeps the C function as ``np.dot._implementation`` (NEP 18);
+    it is checked here to give exactly what ``np.dot`` gives, ``out=`` included.
+    """
+    dot = getattr(np.dot, "_implementation", None)
+    if not callable(dot):  # pragma: no cover - another numpy
+        return np.dot
+    a = np.arange(12.0).reshape(3, 4) / 7.0
+    b = np.arange(8.0).reshape(4, 2) / 3.0
+    want = np.dot(a, b)
+    try:
+        got = np.empty((3, 2))
+        dot(a, b, out=got)
+    except TypeError:  # pragma: no cover - another signature
+        return np.dot
+    if want.tobytes() != got.tobytes():  # pragma: no cover - numpy changed underneath
+        return np.dot
+    return dot  # type: ignore[no-any-return]
+
+
 def robot_moment(mass_kg: float, size_m: float) -> float:
     """Moment of inertia (kg m^2) of a uniform cube about its vertical axis: m s^2 / 6."""
     return mass_kg * size_m * size_m / 6.0
@@ -183,6 +207,7 @@ class RobotFleet:
         self._ztheta, self._zfree = z[_THETA], z[_FREE]
         self._zw_t = self._zw.T
         self._clip = clip_function()  # the motor commands' clip to [-1, 1], one call
+        self._dot = dot_function()  # the substep's matrix products, without numpy's dispatch
         self._one = np.ones((2, n))
         self._minus_one = -self._one
         m = self.motor  # set-points are clipped to the maximum speed, times (u_ff/w + K)
@@ -242,7 +267,7 @@ class RobotFleet:
     def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
         """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
         calls them once each; local names cost less than this object's attributes)."""
-        dot, multiply, clip, arm = np.dot, np.multiply, self._clip, PROBE_ARM_M
+        dot, multiply, clip, arm = self._dot, np.multiply, self._clip, PROBE_ARM_M
         robots, e_theta, ztheta, zt = self._robots, self._e_theta, self._ztheta, self._zt
         low, high, zu, zw, zfree = (
             self._minus_one,

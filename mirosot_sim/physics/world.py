@@ -207,6 +207,14 @@ class World:
             self._refuse(t, "wheel set-point")
         self.robots.set_wheel_targets(t)
 
+    def set_wheel_target_list(self, targets: list[float]) -> None:
+        """:meth:`set_wheel_targets` from a flat list ``[left, right, left, right, ...]`` of
+        floats in robot order (the match loop's): its finiteness is checked with one Python sum
+        (NaN and inf show in it), cheaper than numpy's on a dozen numbers."""
+        if not math.isfinite(sum(targets)):
+            self._refuse(np.array(targets, dtype=np.float64), "wheel set-point")
+        self.robots.set_wheel_targets(np.array(targets, dtype=np.float64).reshape(-1, 2))
+
     def _refuse(self, rows: npt.NDArray[np.float64], what: str) -> NoReturn:
         """Raise the error naming the first robot whose ``what`` in ``rows`` is not finite."""
         flat = rows.reshape(len(self.robot_ids), -1) if rows.size else rows.reshape(0, 1)

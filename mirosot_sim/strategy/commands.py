@@ -91,6 +91,8 @@ Command = Hold | WheelSpeeds | GoToPose | PlanTo | FollowWaypoints | HitBall
 
 def mirrored(command: Command) -> Command:
     """The same command seen from the other end of the field (rotation by pi about the centre)."""
+    if command.__class__ is WheelSpeeds or command.__class__ is Hold:
+        return command  # the usual commands of a tick do not depend on the frame
     if isinstance(command, GoToPose):
         theta = None if command.theta is None else command.theta + math.pi
         return GoToPose(-command.x, -command.y, theta, command.speed_mps)
