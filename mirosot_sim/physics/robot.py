@@ -267,7 +267,8 @@ class RobotFleet:
     def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
         """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
         calls them once each; local names cost less than this object's attributes)."""
-        dot, multiply, clip, arm = self._dot, np.multiply, self._clip, PROBE_ARM_M
+        dot, multiply, negative, clip = self._dot, np.multiply, np.negative, self._clip
+        arm = PROBE_ARM_M
         robots, e_theta, ztheta, zt = self._robots, self._e_theta, self._ztheta, self._zt
         low, high, zu, zw, zfree = (
             self._minus_one,
@@ -301,7 +302,12 @@ class RobotFleet:
             """The wheels' speeds after the step: their probes' anchor speeds."""
             multiply(probe_omega_t, -arm, out=zw)
 
-        return pre_step, post_step
+        def post_step_unit_arm() -> None:
+            """:func:`post_step` for an arm of 1 m: ``-omega``, exactly what the product gives,
+            in a cheaper numpy call (a third less on these strided rows)."""
+            negative(probe_omega_t, out=zw)
+
+        return pre_step, post_step_unit_arm if arm == 1.0 else post_step
 
     # --- commands and state -----------------------------------------------------------------------
     def set_wheel_targets(self, targets: npt.ArrayLike) -> None:
