@@ -58,6 +58,7 @@ from mirosot_sim.physics.snapshot import FloatArray, Snapshot
 from mirosot_sim.strategy.actions import Striker
 from mirosot_sim.strategy.base import RobotView, Strategy, TeamView
 from mirosot_sim.strategy.commands import (
+    COMMAND_TYPES,
     Command,
     CommandLimits,
     HitBall,
@@ -345,7 +346,7 @@ class Match:
                     f"{rid!r} is not a robot of an external team; "
                     f"their robots here: {', '.join(external) or 'none'}"
                 )
-            if not isinstance(cmd, Command):
+            if cmd.__class__ not in COMMAND_TYPES and not isinstance(cmd, Command):
                 raise TypeError(
                     f"the command for {rid} must be one of mirosot_sim.strategy.commands, "
                     f"not {type(cmd).__name__}"
@@ -402,7 +403,9 @@ class Match:
         scene = RobotScene(poses, velocities, self._robot_radius)
         targets: list[float] = []  # left, right of each robot, flat: the cheaper array to build
         for row, pilot in enumerate(self._pilot_list):  # rows: robot_ids order
-            pilot.set_command(commands.get(pilot.robot_id, pilot.command))
+            command = commands.get(pilot.robot_id)
+            if command is not None and command is not pilot.command:  # else it keeps its own
+                pilot.set_command(command)
             targets.extend(pilot.drive(t, poses[row], velocities[row], scene, row))
         self.world.set_wheel_target_list(targets)
         goal_side = self.world.step_tick()
@@ -461,13 +464,15 @@ class Match:
                 view = self._view(self.estimate.t_s, self._rows_in(frame), team)
                 decided = self._decided(team, view)
             away = frame == AWAY
+            if overrides:  # script commands are in the field frame
+                for rid in ids:
+                    if rid in overrides:
+                        forced = self._override(rid)
+                        decided[rid] = mirrored(forced) if away else forced
             for rid in ids:
-                if rid in overrides:  # script commands are in the field frame
-                    forced = self._override(rid)
-                    decided[rid] = mirrored(forced) if away else forced
-                if rid not in decided:
+                cmd = decided.get(rid)
+                if cmd is None:
                     continue
-                cmd = decided[rid]
                 if isinstance(cmd, HitBall):
                     if view is None:
                         view = self._view(self.estimate.t_s, self._rows_in(frame), team)

@@ -87,6 +87,8 @@ class HitBall:
 
 
 Command = Hold | WheelSpeeds | GoToPose | PlanTo | FollowWaypoints | HitBall
+#: The command classes themselves: a class test cheaper than ``isinstance(x, Command)``.
+COMMAND_TYPES = frozenset((Hold, WheelSpeeds, GoToPose, PlanTo, FollowWaypoints, HitBall))
 
 
 def mirrored(command: Command) -> Command:
