@@ -481,6 +481,12 @@ def test_command_checks_accept_the_edges_of_each_range_and_refuse_beyond() -> No
         "[-2.5, 2.5] m/s, got 2.5000001",
         WheelSpeeds(0.0, True): "WheelSpeeds.right_mps must be a number, got bool True",  # type: ignore[arg-type]
         GoToPose(0.0, 0.0, math.inf): "GoToPose.theta must be a finite number, got inf",
+        GoToPose(math.nan, 0.0): "GoToPose.x must be a finite number within [-1.5, 1.5] m",
+        GoToPose(0.0, 0.0, None, math.inf): "GoToPose.speed_mps must be a finite number",
+        WheelSpeeds(0.0, -math.inf): "WheelSpeeds.right_mps must be a finite number",
+        PlanTo(0.0, 0.0, -math.inf, 1.0): "PlanTo.theta must be a finite number, got -inf",
+        PlanTo(0.0, 1.6, 0.0, 1.0): "PlanTo.y must be a finite number within [-1.5, 1.5] m",
+        PlanTo(0.0, 0.0, 0.0, math.nan): "PlanTo.speed_mps must be a finite number within",
         GoToPose(0.0, 0.0, None, -0.1): "GoToPose.speed_mps must be a finite number within "
         "[0, 2.5] m/s, got -0.1",
         PlanTo(0.0, 0.0, 0.0, 1.0, "slow"): "PlanTo.method must be one of paper, min-time, "

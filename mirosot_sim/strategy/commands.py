@@ -175,8 +175,21 @@ def _check_hold(cmd: Hold, lim: CommandLimits) -> str | None:
     return None
 
 
+def _in(value: object, lo: float, hi: float) -> bool:
+    """The checks' fast path: ``value`` is a float in [lo, hi] (a NaN fails the comparison).
+    Anything else goes to the full check, which also says what is wrong."""
+    return value.__class__ is float and lo <= value <= hi
+
+
+def _finite(value: object) -> bool:
+    """The angle checks' fast path: ``value`` is a finite float."""
+    return value.__class__ is float and -math.inf < value < math.inf
+
+
 def _check_wheels(cmd: WheelSpeeds, lim: CommandLimits) -> str | None:
     w = lim.wheel_mps
+    if _in(cmd.left_mps, -w, w) and _in(cmd.right_mps, -w, w):
+        return None
     return _number("WheelSpeeds.left_mps", cmd.left_mps, -w, w, " m/s") or _number(
         "WheelSpeeds.right_mps", cmd.right_mps, -w, w, " m/s"
     )
@@ -184,6 +197,14 @@ def _check_wheels(cmd: WheelSpeeds, lim: CommandLimits) -> str | None:
 
 def _check_go_to(cmd: GoToPose, lim: CommandLimits) -> str | None:
     r = lim.reach_m
+    theta, speed = cmd.theta, cmd.speed_mps
+    if (
+        _in(cmd.x, -r, r)
+        and _in(cmd.y, -r, r)
+        and (theta is None or _finite(theta))
+        and (speed is None or _in(speed, 0.0, lim.speed_mps))
+    ):
+        return None
     return (
         _number("GoToPose.x", cmd.x, -r, r, " m")
         or _number("GoToPose.y", cmd.y, -r, r, " m")
@@ -198,6 +219,14 @@ def _check_go_to(cmd: GoToPose, lim: CommandLimits) -> str | None:
 
 def _check_plan(cmd: PlanTo, lim: CommandLimits) -> str | None:
     r = lim.reach_m
+    if (
+        _in(cmd.x, -r, r)
+        and _in(cmd.y, -r, r)
+        and _finite(cmd.theta)
+        and _in(cmd.speed_mps, 0.0, lim.speed_mps)
+        and cmd.method is None
+    ):
+        return None
     problem = (
         _number("PlanTo.x", cmd.x, -r, r, " m")
         or _number("PlanTo.y", cmd.y, -r, r, " m")
