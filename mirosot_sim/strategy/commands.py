@@ -255,8 +255,18 @@ def _check_waypoints(cmd: FollowWaypoints, lim: CommandLimits) -> str | None:
 
 
 def _check_hit(cmd: HitBall, lim: CommandLimits) -> str | None:
-    if (cmd.target is None) == (cmd.direction is None):
+    target, direction, r = cmd.target, cmd.direction, lim.reach_m
+    if (target is None) == (direction is None):
         return "HitBall needs a target or a direction (one of them)"
+    if _in(cmd.ball_speed_mps, 0.0, lim.ball_speed_mps) and (
+        _finite(direction)
+        if target is None
+        else target.__class__ is tuple
+        and len(target) == 2
+        and _in(target[0], -r, r)
+        and _in(target[1], -r, r)
+    ):
+        return None
     return (
         (None if cmd.target is None else _point("HitBall.target", cmd.target, lim.reach_m))
         or (None if cmd.direction is None else _angle("HitBall.direction", cmd.direction))
