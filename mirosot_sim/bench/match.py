@@ -108,7 +108,7 @@ def stages(match: Match) -> dict[str, float]:
     timed(match, "_decide", "decision")
     for pilot in match.pilots.values():
         timed(pilot, "drive", "pilots")
-    timed(match.world, "set_wheel_target_list", "drive")
+    timed(match.world, "set_wheel_target_lists", "drive")
     timed(match.world, "step_tick", "physics")
     timed(match.world, "snapshot", "snapshot")
     timed(match.referee, "observe", "referee")

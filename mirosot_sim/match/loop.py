@@ -401,13 +401,16 @@ class Match:
         # every robot as an obstacle for the others, from the estimate the teams decided from
         poses, velocities = self._poses, self._velocities
         scene = RobotScene(poses, velocities, self._robot_radius)
-        targets: list[float] = []  # left, right of each robot, flat: the cheaper array to build
+        lefts: list[float] = []  # the wheel set-points, robot_ids order: the cheaper array
+        rights: list[float] = []
         for row, pilot in enumerate(self._pilot_list):  # rows: robot_ids order
             command = commands.get(pilot.robot_id)
             if command is not None and command is not pilot.command:  # else it keeps its own
                 pilot.set_command(command)
-            targets.extend(pilot.drive(t, poses[row], velocities[row], scene, row))
-        self.world.set_wheel_target_list(targets)
+            left, right = pilot.drive(t, poses[row], velocities[row], scene, row)
+            lefts.append(left)
+            rights.append(right)
+        self.world.set_wheel_target_lists(lefts, rights)
         goal_side = self.world.step_tick()
         self.restart = None
         snap = self.world.snapshot()

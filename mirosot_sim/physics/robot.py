@@ -320,6 +320,15 @@ class RobotFleet:
         np.multiply(offset, self._offset_gain, out=offset)
         self._direct = False
 
+    def set_wheel_target_rows(self, targets: FloatArray) -> None:
+        """:meth:`set_wheel_targets` from a (2, N) array: the left set-points, then the right."""
+        if targets.shape != (2, self.count):
+            raise ValueError(f"wheel target rows must be (2, {self.count}), got {targets.shape}")
+        offset = self._zoff
+        self._clip(targets, self._min_target, self._max_target, out=offset)
+        np.multiply(offset, self._offset_gain, out=offset)
+        self._direct = False
+
     def set_motor_commands(self, commands: npt.ArrayLike) -> None:
         """Motor commands (N, 2) in [-1, 1], bypassing the speed loops until the next targets."""
         u = np.asarray(commands, dtype=np.float64)

@@ -207,13 +207,15 @@ class World:
             self._refuse(t, "wheel set-point")
         self.robots.set_wheel_targets(t)
 
-    def set_wheel_target_list(self, targets: list[float]) -> None:
-        """:meth:`set_wheel_targets` from a flat list ``[left, right, left, right, ...]`` of
-        floats in robot order (the match loop's): its finiteness is checked with one Python sum
-        (NaN and inf show in it), cheaper than numpy's on a dozen numbers."""
+    def set_wheel_target_lists(self, left: list[float], right: list[float]) -> None:
+        """:meth:`set_wheel_targets` from the left and the right set-points (m/s) as lists of
+        floats in robot order (the match loop's): their finiteness is checked with one Python
+        sum (NaN and inf show in it), cheaper than numpy's on a dozen numbers, and the array is
+        built in the speed loops' own layout (a row per side)."""
+        targets = left + right
         if not math.isfinite(sum(targets)):
-            self._refuse(np.array(targets, dtype=np.float64), "wheel set-point")
-        self.robots.set_wheel_targets(np.array(targets, dtype=np.float64).reshape(-1, 2))
+            self._refuse(np.array([left, right], dtype=np.float64).T, "wheel set-point")
+        self.robots.set_wheel_target_rows(np.array(targets, dtype=np.float64).reshape(2, -1))
 
     def _refuse(self, rows: npt.NDArray[np.float64], what: str) -> NoReturn:
         """Raise the error naming the first robot whose ``what`` in ``rows`` is not finite."""
