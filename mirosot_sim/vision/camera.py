@@ -33,13 +33,13 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
-from typing import NamedTuple, TypeVar
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 from mirosot_sim.config.schema import VisionConfig
-from mirosot_sim.physics.snapshot import FloatArray, Snapshot
+from mirosot_sim.physics.snapshot import FloatArray, Snapshot, record_maker
 
 BoolArray = npt.NDArray[np.bool_]
 
@@ -109,14 +109,12 @@ class Detections:
         return self.t_s - self.exposure_t_s
 
 
-class _Frame(NamedTuple):
-    """An exposed frame waiting in the latency buffer (read-only arrays)."""
+#: An exposed frame waiting in the latency buffer: exposure time, robot poses, robot seen flags,
+#: ball position, ball seen (read-only arrays).
+_Frame = tuple[float, FloatArray, BoolArray, FloatArray, bool]
 
-    exposure_t_s: float
-    robot_pose: FloatArray
-    robot_seen: BoolArray
-    ball_position: FloatArray
-    ball_seen: bool
+#: Detections(...) without its frozen __init__ (the camera's values need no checks).
+_new_detections = record_maker(Detections)
 
 
 class Camera:
@@ -147,8 +145,10 @@ class Camera:
         ball = measured[3 * n :]
         pose += snapshot.robot_pose
         ball += snapshot.ball_position
-        heading = pose[:, 2]
-        wrap_angles(heading, out=heading)
+        heading = measured[2 : 3 * n : 3]  # wrap_angles in place, inlined
+        heading += PI_ARRAY
+        heading %= TAU_ARRAY
+        heading -= PI_ARRAY
         seen = uniform >= self._dropout_probability
         ball_seen = True
         if np.count_nonzero(seen) <= n:  # something was dropped
@@ -156,18 +156,22 @@ class Camera:
             if not seen[n]:
                 ball[:] = np.nan
                 ball_seen = False
-        frozen(seen)
         # the frame: read-only views of the one buffer (nothing else holds it)
-        self._buffer.append(_Frame(snapshot.t_s, frozen(pose), seen[:n], frozen(ball), ball_seen))
-        due = self._buffer[0]  # latency_frames ticks old once the buffer is full, else the first
-        return Detections(  # positional, in field order: cheaper than keywords
+        pose.setflags(write=False)
+        ball.setflags(write=False)
+        seen.setflags(write=False)
+        self._buffer.append((snapshot.t_s, pose, seen[:n], ball, ball_seen))
+        exposure_t_s, due_pose, due_seen, due_ball, due_ball_seen = self._buffer[0]
+        return _new_detections(  # latency_frames ticks old once the buffer is full, else the first
             snapshot.t_s,
-            due.exposure_t_s,
+            exposure_t_s,
             snapshot.robot_ids,
-            due.robot_pose,
-            due.robot_seen,
-            due.ball_position,
-            due.ball_seen,
+            due_pose,
+            due_seen,
+            due_ball,
+            due_ball_seen,
+            None,
+            None,
         )
 
     def _noise_scale_for(self, n: int) -> FloatArray:
