@@ -111,3 +111,8 @@ def record_maker(cls: type[RecordT]) -> Callable[..., RecordT]:
     if type(made) is not cls or tuple(getattr(made, n) for n in names) != probe:
         return cls  # pragma: no cover
     return twin
+
+
+#: ``Snapshot(...)`` with every field given positionally, without the frozen ``__init__`` (the
+#: world's snapshots, at every tick).
+new_snapshot = record_maker(Snapshot)

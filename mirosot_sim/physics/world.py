@@ -41,7 +41,7 @@ from mirosot_sim.field import Field
 from mirosot_sim.physics.ball import Ball
 from mirosot_sim.physics.bodyio import BodyIO, X, Y, space_stepper
 from mirosot_sim.physics.robot import WHEEL_COLUMNS, RobotFleet, observe
-from mirosot_sim.physics.snapshot import Snapshot
+from mirosot_sim.physics.snapshot import Snapshot, new_snapshot
 from mirosot_sim.physics.walls import wall_polygons
 from mirosot_sim.teams import ROBOT_IDS
 
@@ -309,7 +309,7 @@ class World:
         rows.setflags(write=False)
         slip.setflags(write=False)
         forces.setflags(write=False)
-        return Snapshot(  # positional, in field order: measurably cheaper than keywords
+        return new_snapshot(  # positional, in field order: Snapshot(...) without its __init__
             self.steps / self._rate,  # t_s
             self.robot_ids,
             rows[0:n, 0:3],  # robot_pose
