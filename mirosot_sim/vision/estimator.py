@@ -3,9 +3,10 @@
 Every robot's x, y and heading and the ball's x, y is one *channel*: a 1-D constant-velocity
 Kalman filter with state (value, rate), a white-noise-acceleration process model and a measurement
 of the value. The channels are independent (x and y noise are independent and isotropic), so the
-whole bank of ``2 (N + 1) + N`` channels is filtered with element-wise numpy operations on flat
-arrays, with no per-object Python loop. Channel layout: ``[x of robots, x of ball, y of robots,
-y of ball, heading of robots]``.
+whole bank of ``3 N + 2`` channels is filtered with element-wise numpy operations on flat arrays,
+with no per-object Python loop. Channel layout: the camera's frame, ``[x, y, heading of each
+robot, then x, y of the ball]`` (every third channel from 0 an object's x, from 1 its y, from 2 a
+robot's heading).
 
 One :meth:`Estimator.update` per camera tick:
 
@@ -28,14 +29,20 @@ until the latency buffer fills) only re-runs step 3. With ``VisionConfig.enabled
 camera's perfect detections pass through and the estimate is the truth exactly.
 
 Cost: ``update`` runs at every tick on about 20 channels, where the price is the number of numpy
-calls, not the arithmetic (and a 2-D or broadcast ufunc costs more than two 1-D ones). So the
-filter is one flat buffer of 1-D segments (value, p01, rate, p11, p00, lagged value) updated in
-place, the process noise terms are cached per dt (the camera period, give or take the last bits
-of the clock), and a *fast path* takes the usual frame: every object tracked (the unseen ones
-coasting within the limit) and no innovation near a manoeuvre, teleport or heading-reset
-threshold. Its screen is conservative (a quarter of each squared threshold), so where it passes
-the general path would also make a plain correction; both do the same operations on the same
-numbers and give bit-identical estimates. Any other frame takes the general path.
+calls, not the arithmetic (and a broadcast ufunc costs more than two 1-D ones). So the filter is
+one flat buffer of 1-D segments (value, p01, p00, lagged value, rate, p11, scratch) updated in
+place, neighbours in one operation where they can be; the innovations are computed straight from
+the frame's arrays (its layout is the filter's), the estimate's arrays are views of one copy of
+the buffer, and the estimate is built without its frozen ``__init__``
+(:func:`~mirosot_sim.physics.snapshot.record_maker`). The process noise terms are cached per dt
+(the camera period, give or take the last bits of the clock). The covariance is recomputed every
+frame: it does not settle bit for bit (at a constant dt it ends in a cycle of 2 to 4 frames, and
+dt changes in its last bits in about 40 % of frames, dropouts disturb single objects). A *fast
+path* takes the usual frame: every object tracked (the unseen ones coasting within the limit) and
+no innovation near a manoeuvre, teleport or heading-reset threshold. Its screen is conservative
+(a quarter of each squared threshold), so where it passes the general path would also make a
+plain correction; both do the same operations on the same numbers and give bit-identical
+estimates. Any other frame takes the general path.
 
 Units: process noise spectral densities in m^2/s^3 (positions) and rad^2/s^3 (headings); priors in
 m/s and rad/s; thresholds in m, rad, s.
