@@ -55,16 +55,22 @@ class SubstepComparison:
         self.commands: FloatArray | None = None
         fleet = self.fleet
         set_targets, set_commands = fleet.set_wheel_targets, fleet.set_motor_commands
+        set_rows = fleet.set_wheel_target_rows
 
         def record_targets(targets: npt.ArrayLike) -> None:
             self.set_points, self.commands = np.array(targets, dtype=float), None
             set_targets(targets)
+
+        def record_rows(rows: FloatArray) -> None:  # the match loop's: a row per side
+            self.set_points, self.commands = np.array(rows, dtype=float).T, None
+            set_rows(rows)
 
         def record_commands(commands: npt.ArrayLike) -> None:
             self.set_points, self.commands = None, np.array(commands, dtype=float)
             set_commands(commands)
 
         fleet.set_wheel_targets = record_targets  # type: ignore[method-assign]
+        fleet.set_wheel_target_rows = record_rows  # type: ignore[method-assign]
         fleet.set_motor_commands = record_commands  # type: ignore[method-assign]
         fast_pre, fast_post = world._pre_step, world._post_step
         self.max_diff = {
