@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
@@ -65,6 +66,57 @@ class Action:
     aim: tuple[float, float]
 
 
+class _HitConstants(NamedTuple):
+    """What the hit geometry reads of one config, worked out once per config (a match has
+    one) by the same operations as the functions that use them: the same bits."""
+
+    restitution_1: float  # 1 + e
+    robot_mass: float  # m_r (kg)
+    masses: float  # m_r + m_b (kg)
+    per_robot_speed: float  # ball_speed_after_hit(1.0, config)
+    friction: float  # ball.surface_friction
+    vmax: float  # planner.vmax_mps
+    contact: float  # contact_offset(config)
+    size: float  # robot.size_m
+    half: float  # half a robot (m)
+    turn: float  # half a diagonal and TURN_MARGIN_M: where a robot can turn round (m)
+    run_up: float  # the line-up point's distance behind the ball (m)
+    decel: float  # the ball's rolling deceleration (m/s^2)
+    ball_radius: float  # m
+
+
+_constants_cache: tuple[Config, _HitConstants] | None = None
+
+
+def _constants(config: Config) -> _HitConstants:
+    """The hit constants of ``config``, built once per config."""
+    global _constants_cache
+    if _constants_cache is not None and _constants_cache[0] is config:
+        return _constants_cache[1]
+    m_r, m_b = config.robot.mass_kg, config.ball.mass_kg
+    restitution_1 = 1.0 + config.ball.robot_restitution
+    size = config.robot.size_m
+    half = 0.5 * size
+    contact = size / 2.0 + config.ball.diameter_m / 2.0
+    consts = _HitConstants(
+        restitution_1=restitution_1,
+        robot_mass=m_r,
+        masses=m_r + m_b,
+        per_robot_speed=1.0 * restitution_1 * m_r / (m_r + m_b),
+        friction=config.ball.surface_friction,
+        vmax=config.planner.vmax_mps,
+        contact=contact,
+        size=size,
+        half=half,
+        turn=half * SQRT2 + TURN_MARGIN_M,
+        run_up=contact + RUN_UP_M,
+        decel=config.ball.rolling_friction * config.physics.gravity_mps2,
+        ball_radius=config.ball.diameter_m / 2.0,
+    )
+    _constants_cache = (config, consts)
+    return consts
+
+
 def ball_speed_after_hit(robot_speed: float, config: Config) -> float:
     """Speed of a ball at rest struck by the body at ``robot_speed`` (1-D impact, restitution e).
 
@@ -77,8 +129,9 @@ def ball_speed_after_hit(robot_speed: float, config: Config) -> float:
 
 def hit_speed_for(ball_speed: float, config: Config) -> float:
     """Robot speed vs at contact that sends a resting ball off at ``ball_speed`` (clamped)."""
-    vs = ball_speed / ball_speed_after_hit(1.0, config)
-    return float(min(max(vs, MIN_HIT_SPEED_MPS), config.planner.vmax_mps))
+    k = _constants(config)
+    vs = ball_speed / k.per_robot_speed
+    return float(min(max(vs, MIN_HIT_SPEED_MPS), k.vmax))
 
 
 def ball_velocity_after_hit(
@@ -121,8 +174,10 @@ def strike_for(
     ux, uy = ball_velocity
     if ux == 0.0 and uy == 0.0:
         return aim, hit_speed_for(ball_speed, config)
+    h = _constants(config)
     wx, wy = ball_speed * math.cos(aim), ball_speed * math.sin(aim)
-    k = ball_speed_after_hit(1.0, config)
+    k = h.per_robot_speed
+    restitution_1, m_r, masses, mu = h.restitution_1, h.robot_mass, h.masses, h.friction
     fx, fy = 0.0, 0.0  # the friction impulse's share of the change (m/s)
     normal, vs = aim, hit_speed_for(ball_speed, config)
     for _ in range(STRIKE_ITERATIONS):
@@ -132,16 +187,24 @@ def strike_for(
             break
         normal = math.atan2(ny, nx)
         vs = dv_n / k + (ux * nx + uy * ny) / dv_n
-        ox, oy = ball_velocity_after_hit(normal, vs, ball_velocity, config)
+        # ball_velocity_after_hit(normal, vs, ball_velocity, config), inlined
         c, s = math.cos(normal), math.sin(normal)
+        closing = vs - (ux * c + uy * s)
+        if closing <= 0.0:
+            ox, oy = ux, uy
+        else:
+            dv = closing * restitution_1 * m_r / masses
+            slide = -ux * s + uy * c
+            dv_t = -math.copysign(min(abs(slide) * m_r / masses, mu * dv), slide)
+            ox, oy = ux + dv * c - dv_t * s, uy + dv * s + dv_t * c
         along = (ox - ux) * c + (oy - uy) * s
         fx, fy = ox - ux - along * c, oy - uy - along * s
-    return normal, float(min(max(vs, MIN_HIT_SPEED_MPS), config.planner.vmax_mps))
+    return normal, float(min(max(vs, MIN_HIT_SPEED_MPS), h.vmax))
 
 
 def contact_offset(config: Config) -> float:
     """Distance (m) from the ball's centre to the robot's centre at contact, head on."""
-    return config.robot.size_m / 2.0 + config.ball.diameter_m / 2.0
+    return _constants(config).contact
 
 
 def hit_command(
@@ -167,26 +230,25 @@ def hit_command(
     """
     wanted = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
     theta2, vs = strike_for(wanted, ball_speed, ball_velocity, config)
-    d = contact_offset(config)
+    k = _constants(config)
+    d, size = k.contact, k.size
     if field is not None:
-        theta2 = reachable_direction(ball, theta2, d, config.robot.size_m, field)
+        theta2 = reachable_direction(ball, theta2, d, size, field)
     if robot is not None:
-        half = 0.5 * config.robot.size_m
-        turn = half * SQRT2 + TURN_MARGIN_M  # where a robot can turn round
-        run_up = d + RUN_UP_M  # the line-up point: behind the ball, where the robot can turn
+        half = k.half
+        turn = k.turn  # where a robot can turn round
+        run_up = k.run_up  # the line-up point: behind the ball, where the robot can turn
         if field is not None:
             run_up = back_line_reach(ball, theta2, run_up, turn, field)
         room = min(RUN_IN_M + STRIKE_ROOM_M, max(run_up - d - LINE_UP_SLACK_M, 0.0))
-        detour = approach(robot, ball, theta2, d, config.robot.size_m, striking, room, run_up)
+        detour = approach(robot, ball, theta2, d, size, striking, room, run_up)
         if detour is not None:
             if field is None:
                 return detour
             if not field.clear_of_walls(detour.x, detour.y, half):
                 # an orbit point beyond the walls: the tightest orbit instead, which a robot
                 # can go round on more often (a ball near a wall)
-                detour = approach(
-                    robot, ball, theta2, d, config.robot.size_m, striking, room, run_up, True
-                )
+                detour = approach(robot, ball, theta2, d, size, striking, room, run_up, True)
                 assert detour is not None  # the same robot is still not behind the ball
             # a point still beyond them (a ball by a wall or in a corner) cannot be reached:
             # the nearest one that can, or the robot stays pinned; where it can turn round,
@@ -209,10 +271,10 @@ def back_line_reach(
     the rectangle and the corner cuts, each k t <= r, bound it in closed form."""
     bx, by = ball
     c, s = math.cos(theta2), math.sin(theta2)
-    hl, hw = field.half_length - margin, field.half_width - margin
-    cut = field.half_length + field.half_width - field.config.corner_leg_m - margin * math.sqrt(2.0)
+    hl, hw, cut = _wall_bounds(field, margin)
     low, high = 0.0, most
-    bounds = (  # the walls, then the corner cuts (x, y signs: ++, +-, -+, --)
+    # the walls, then the corner cuts (x, y signs: ++, +-, -+, --), each k t <= r
+    for k, r in (
         (-c, hl - bx),
         (c, hl + bx),
         (-s, hw - by),
@@ -221,8 +283,7 @@ def back_line_reach(
         (-(c - s), cut - bx + by),
         (-(s - c), cut + bx - by),
         (c + s, cut + bx + by),
-    )
-    for k, r in bounds:
+    ):
         if k > 0.0:
             t = r / k
             if t < high:
@@ -234,6 +295,22 @@ def back_line_reach(
         elif r < 0.0:
             return 0.0
     return high if high >= low else 0.0
+
+
+_wall_bounds_cache: tuple[Field, float, tuple[float, float, float]] | None = None
+
+
+def _wall_bounds(field: Field, margin: float) -> tuple[float, float, float]:
+    """``back_line_reach``'s half length, half width and corner cut moved in by ``margin``,
+    worked out once per field and margin (a match asks for one)."""
+    global _wall_bounds_cache
+    known = _wall_bounds_cache
+    if known is None or known[0] is not field or known[1] != margin:
+        hl, hw = field.half_length - margin, field.half_width - margin
+        cut = field.half_length + field.half_width - field.config.corner_leg_m
+        cut -= margin * math.sqrt(2.0)
+        known = _wall_bounds_cache = (field, margin, (hl, hw, cut))
+    return known[2]
 
 
 #: Room (m) beyond a robot's half diagonal that a detour point keeps from the walls.
@@ -334,14 +411,14 @@ def predict_ball(view: TeamView, tau: float) -> tuple[float, float]:
     speed = math.hypot(vx, vy)
     if speed < BALL_AT_REST_MPS:  # estimation noise on a resting ball is no motion
         return x, y
-    cfg = view.config
-    decel = cfg.ball.rolling_friction * cfg.physics.gravity_mps2
+    k = _constants(view.config)
+    decel = k.decel
     t = min(tau, speed / decel) if decel > 0 else tau
     travel = (speed * t - 0.5 * decel * t * t) / speed
     x += vx * travel
     y += vy * travel
     hl, hw = view.field.half_length, view.field.half_width
-    margin = cfg.ball.diameter_m / 2.0
+    margin = k.ball_radius
     return (min(max(x, -hl + margin), hl - margin), min(max(y, -hw + margin), hw - margin))
 
 
@@ -381,22 +458,36 @@ def shot_aim(
         d = (hl - r.x) ** 2 + r.y * r.y
         if d < nearest:
             keeper_y, nearest = r.y, d
-    candidates = [(hl + 0.02, y) for y in (-0.6 * gw, 0.0, 0.6 * gw)]
-    blockers = [r for r in view.opponents if r.id != shooter]
-    blockers += [r for r in view.own if r.id != shooter]
+    # line_is_clear(ball, aim, blockers, width) for each aim, inlined: the blockers' offsets
+    # from the ball are the same for all three
+    ax, ay = ball
+    offsets = [(r.x - ax, r.y - ay) for r in view.opponents if r.id != shooter]
+    offsets += [(r.x - ax, r.y - ay) for r in view.own if r.id != shooter]
     width = view.config.robot.size_m / 2.0 + ball_d / 2.0
+    width2 = width * width
+    aim_x = hl + 0.02
+    dx = aim_x - ax
 
-    best, best_score, best_clear = candidates[0], -math.inf, False
-    for aim in candidates:  # a clear line first, then the widest gap to their keeper
-        gap = abs(aim[1] - keeper_y) if keeper_y is not None else 1.0
+    best, best_score, best_clear = (aim_x, -0.6 * gw), -math.inf, False
+    for aim_y in (-0.6 * gw, 0.0, 0.6 * gw):  # a clear line first, then the widest gap to
+        gap = abs(aim_y - keeper_y) if keeper_y is not None else 1.0  # their keeper
         if last_y is not None:
-            gap -= AIM_KEEP_M * min(abs(aim[1] - last_y) / gw, 1.0)
+            gap -= AIM_KEEP_M * min(abs(aim_y - last_y) / gw, 1.0)
         if 1.0 + gap <= best_score:
             continue  # it would not win even with a clear line: no need to look
-        clear = line_is_clear(ball, aim, blockers, width)
+        dy = aim_y - ay
+        length2 = dx * dx + dy * dy
+        clear = True
+        for rx, ry in offsets:
+            t = 0.0 if length2 == 0 else (rx * dx + ry * dy) / length2
+            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+            ex, ey = t * dx - rx, t * dy - ry
+            if ex * ex + ey * ey < width2:
+                clear = False
+                break
         score = (1.0 if clear else 0.0) + gap
         if score > best_score:
-            best, best_score, best_clear = aim, score, clear
+            best, best_score, best_clear = (aim_x, aim_y), score, clear
     return best, best_clear
 
 
@@ -418,8 +509,7 @@ def ball_velocity_at(view: TeamView, point: tuple[float, float]) -> tuple[float,
     speed = math.hypot(vx, vy)
     if speed < BALL_AT_REST_MPS:
         return 0.0, 0.0
-    cfg = view.config
-    decel = cfg.ball.rolling_friction * cfg.physics.gravity_mps2
+    decel = _constants(view.config).decel
     travel = math.hypot(point[0] - x, point[1] - y)
     left = math.sqrt(max(speed * speed - 2.0 * decel * travel, 0.0))
     return vx * left / speed, vy * left / speed
