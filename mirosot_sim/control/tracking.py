@@ -36,7 +36,10 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from mirosot_sim.config.schema import ControlConfig
-from mirosot_sim.geometry import wrap_angle
+from mirosot_sim.geometry import TAU, wrap_angle
+
+PI = math.pi
+HALF_PI = 0.5 * math.pi
 
 
 def track_one(
@@ -124,8 +127,9 @@ def go_to_pose_one(
     gx, gy, g_theta = goal
     dx, dy = gx - x, gy - y
     rho = math.hypot(dx, dy)
+    # wrap_angle(a) inlined below as (a + PI) % TAU - PI: a call per angle costs more here
     if rho <= settings.position_tolerance_m:  # arrived: turn on the spot, then stop
-        heading_error = wrap_angle(g_theta - theta)
+        heading_error = (g_theta - theta + PI) % TAU - PI
         if abs(heading_error) <= settings.heading_tolerance_rad:
             return 0.0, 0.0
         turn_cap = min(
@@ -135,14 +139,14 @@ def go_to_pose_one(
         return 0.0, min(max(settings.turn_gain_1_s * heading_error, -turn_cap), turn_cap)
 
     line_of_sight = math.atan2(dy, dx)
-    alpha = wrap_angle(line_of_sight - theta)
+    alpha = (line_of_sight - theta + PI) % TAU - PI
     goal_heading = g_theta
     direction = 1.0
-    if settings.allow_reverse and abs(alpha) > 0.5 * math.pi:  # target behind: back first
+    if settings.allow_reverse and abs(alpha) > HALF_PI:  # target behind: back first
         direction = -1.0
-        alpha = wrap_angle(alpha + math.pi)
-        goal_heading = g_theta + math.pi
-    phi = wrap_angle(line_of_sight - goal_heading)
+        alpha = (alpha + PI + PI) % TAU - PI
+        goal_heading = g_theta + PI
+    phi = (line_of_sight - goal_heading + PI) % TAU - PI
 
     # v / rho, never negative: a target still behind a robot that may not reverse is first
     # turned towards (the Lyapunov decrease holds with any v >= 0 in the cancelling term)
