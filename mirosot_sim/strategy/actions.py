@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
-from mirosot_sim.geometry import angle_diff
+from mirosot_sim.geometry import TAU
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import GoToPose, HitBall, PlanTo
 
@@ -254,6 +254,8 @@ def hit_command(
             # the nearest one that can, or the robot stays pinned; where it can turn round,
             # or it would stay pinned there turning against the wall
             tx, ty = field.nearest_clear_point(detour.x, detour.y, turn)
+            if tx == detour.x and ty == detour.y:
+                return detour  # clear already (most ticks): the same pose
             return GoToPose(tx, ty, detour.theta, detour.speed_mps)
     return PlanTo(
         ball[0] - d * math.cos(theta2), ball[1] - d * math.sin(theta2), theta2, vs, strike=True
@@ -576,7 +578,7 @@ class Striker:
                 and type(last) is type(cmd)
                 and last.theta is not None
                 and math.hypot(cmd.x - last.x, cmd.y - last.y) < KEEP_M
-                and abs(angle_diff(theta, last.theta)) < KEEP_RAD
+                and abs((theta - last.theta + math.pi) % TAU - math.pi) < KEEP_RAD  # angle_diff
             ):
                 return last  # the same pose: estimation noise does not move it
             self._kept = cmd

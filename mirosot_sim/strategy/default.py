@@ -288,7 +288,11 @@ class DefaultStrategy:
             attacker_id = attacker.id
             attack = self._unstick(view, layout, attacker, (bx, by))
         else:
-            attacker = next(r for r in field_players if r.id == attacker_id)
+            attacker = field_players[0]
+            for r in field_players:
+                if r.id == attacker_id:
+                    attacker = r
+                    break
             attack = self._attack(view, layout, attacker, intercept)
         attack = out[attacker_id] = self._clear_of_own_area(layout, attacker, attack)
         for robot in field_players:
@@ -501,18 +505,19 @@ def _pushing(view: TeamView, robot: RobotView, cmd: Command) -> bool:
     bx, by = view.ball.x, view.ball.y
     if math.hypot(bx - robot.x, by - robot.y) < PUSH_BALL_M:
         return False
-    vx, vy = robot.vx, robot.vy
+    x, y, vx, vy = robot.x, robot.y, robot.vx, robot.vy
     v = math.hypot(vx, vy)
-    for other in (*view.own, *view.opponents):
-        if other.id == robot.id:
-            continue
-        dx, dy = other.x - robot.x, other.y - robot.y
-        d = math.hypot(dx, dy)
-        if d < contact and (
-            dx * ux + dy * uy > PUSH_COS * d * u
-            or (v > PUSH_MIN_SPEED_MPS and dx * vx + dy * vy > PUSH_COS * d * v)
-        ):
-            return math.hypot(bx - other.x, by - other.y) >= PUSH_BALL_M
+    for others in (view.own, view.opponents):
+        for other in others:
+            if other is robot:
+                continue
+            dx, dy = other.x - x, other.y - y
+            d = math.hypot(dx, dy)
+            if d < contact and (
+                dx * ux + dy * uy > PUSH_COS * d * u
+                or (v > PUSH_MIN_SPEED_MPS and dx * vx + dy * vy > PUSH_COS * d * v)
+            ):
+                return math.hypot(bx - other.x, by - other.y) >= PUSH_BALL_M
     return False
 
 
