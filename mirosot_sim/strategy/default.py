@@ -314,13 +314,15 @@ class DefaultStrategy:
         area's edge) skid, and shove one of them into the area."""
         if not isinstance(cmd, GoToPose):
             return cmd
-        spots = [(attacker.x, attacker.y)]
+        spacing = layout.spacing
+        near = math.hypot(cmd.x - attacker.x, cmd.y - attacker.y) < spacing
+        x = attacker.x  # the spot furthest upfield
         if isinstance(attack, GoToPose | PlanTo):
-            spots.append((attack.x, attack.y))
-        if all(math.hypot(cmd.x - x, cmd.y - y) >= layout.spacing for x, y in spots):
+            near = near or math.hypot(cmd.x - attack.x, cmd.y - attack.y) < spacing
+            x = max(x, attack.x)
+        if not near:
             return cmd
-        x = max(x for x, _ in spots) + layout.spacing
-        return GoToPose(x, cmd.y, cmd.theta, cmd.speed_mps)
+        return GoToPose(x + spacing, cmd.y, cmd.theta, cmd.speed_mps)
 
     @classmethod
     def _clear_of_own_area(cls, layout: _Layout, robot: RobotView, cmd: Command) -> Command:
