@@ -461,14 +461,21 @@ def shot_aim(
         if d < nearest:
             keeper_y, nearest = r.y, d
     # line_is_clear(ball, aim, blockers, width) for each aim, inlined: the blockers' offsets
-    # from the ball are the same for all three
+    # from the ball are the same for all three, and with the aims ahead of the ball (dx > 0)
+    # a robot more than a width behind it is further than that from every line, in floats too
+    # (e_x = t dx - r_x >= -r_x > width), so it is left out
     ax, ay = ball
-    offsets = [(r.x - ax, r.y - ay) for r in view.opponents if r.id != shooter]
-    offsets += [(r.x - ax, r.y - ay) for r in view.own if r.id != shooter]
     width = view.config.robot.size_m / 2.0 + ball_d / 2.0
     width2 = width * width
     aim_x = hl + 0.02
     dx = aim_x - ax
+    behind = -width if dx > 0.0 else -math.inf
+    offsets = [
+        (rx, r.y - ay)
+        for robots in (view.opponents, view.own)
+        for r in robots
+        if r.id != shooter and (rx := r.x - ax) >= behind
+    ]
 
     best, best_score, best_clear = (aim_x, -0.6 * gw), -math.inf, False
     for aim_y in (-0.6 * gw, 0.0, 0.6 * gw):  # a clear line first, then the widest gap to
