@@ -210,9 +210,10 @@ class PathProfile(Sampling):
 
     def _point_at(self, u: float, v: float) -> ReferencePoint:
         u = min(max(u, 0.0), 1.0)
-        (x, y), (dx, dy), (ddx, ddy) = (
-            (_horner(cx, u), _horner(cy, u)) for cx, cy in self._coefficients
-        )  # Eq. (4)
+        (cx, cy), (cdx, cdy), (cddx, cddy) = self._coefficients
+        x, y = _horner(cx, u), _horner(cy, u)  # Eq. (4)
+        dx, dy = _horner(cdx, u), _horner(cdy, u)
+        ddx, ddy = _horner(cddx, u), _horner(cddy, u)
         speed2 = dx * dx + dy * dy
         if speed2 <= 0.0:  # a cusp: the array path's rules
             _, d1, d2 = self.curve.evaluate_rows(np.array([u]))
@@ -226,7 +227,7 @@ class PathProfile(Sampling):
         """Power-basis coefficients of B, dB/du, d²B/du² as plain lists (x row, y row)."""
         c = self.curve
         return tuple(
-            (list(map(float, rows[0])), list(map(float, rows[1])))
+            (rows[0].tolist(), rows[1].tolist())
             for rows in (c.coefficients, c.d1_coefficients, c.d2_coefficients)
         )
 
@@ -234,7 +235,10 @@ class PathProfile(Sampling):
     def _floats(self) -> _SampleLists:
         """t, s, v, u and |dB/du| at the samples as plain lists (for ``sample_point``)."""
         return _SampleLists(
-            *([float(x) for x in a] for a in (self.t, self.s, self.v, self.u, self.speed_u))
+            *(
+                np.asarray(a, dtype=float).tolist()
+                for a in (self.t, self.s, self.v, self.u, self.speed_u)
+            )
         )
 
     def _u_of_s(self, j: npt.NDArray[np.intp], s: FloatArray) -> FloatArray:
@@ -351,7 +355,7 @@ class Trajectory(Sampling):
 
     @cached_property
     def _starts(self) -> list[float]:
-        return [float(x) for x in self.starts]
+        return list(self.starts.tolist())
 
     def sample_point(self, t: float) -> ReferencePoint:
         """``sample`` for one time, through the segment's own float path."""
