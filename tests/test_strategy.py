@@ -596,3 +596,22 @@ def test_a_stuck_ball_is_never_pushed_back_towards_the_own_goal() -> None:
     cmd = orders["home2"]
     assert not isinstance(cmd, WheelSpeeds)
     assert isinstance(cmd, GoToPose)  # the orbit round the ball to its own-goal side
+
+
+def test_mirrored_commands_are_the_dataclasses_own_frozen_instances() -> None:
+    """``mirrored`` builds GoToPose and PlanTo without their __init__: the same instances."""
+    from dataclasses import FrozenInstanceError
+
+    from mirosot_sim.strategy.commands import Hold, mirrored
+
+    go_to, plan = GoToPose(0.25, -0.5, 1.0, 0.75), PlanTo(0.25, -0.5, 1.0, 0.75, "fast", True)
+    for command, want in (
+        (go_to, GoToPose(-0.25, 0.5, 1.0 + math.pi, 0.75)),
+        (GoToPose(0.25, -0.5), GoToPose(-0.25, 0.5)),
+        (plan, PlanTo(-0.25, 0.5, 1.0 + math.pi, 0.75, "fast", True)),
+    ):
+        got = mirrored(command)
+        assert type(got) is type(want) and got == want and hash(got) == hash(want)
+        with pytest.raises(FrozenInstanceError):
+            got.x = 0.0  # type: ignore[misc]
+    assert mirrored(mirrored(plan)).x == plan.x and mirrored(Hold()) == Hold()

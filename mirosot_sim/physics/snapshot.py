@@ -7,22 +7,20 @@ away1..away3), or the subset of it that a world was built with.
 read-only arrays that nothing else shares. This module imports no pymunk: vision and the referee
 read snapshots without loading the physics engine.
 
-:func:`record_maker` is the cheaper positional constructor that the snapshot, the camera's
-detections and the estimate are built with at every tick.
+:data:`new_snapshot` is the cheaper positional constructor the world builds its snapshots with
+(:func:`~mirosot_sim.records.record_maker`, as the camera's detections and the estimates).
 """
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
+from mirosot_sim.records import record_maker
+
 FloatArray = npt.NDArray[np.float64]
-RecordT = TypeVar("RecordT")
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,43 +72,6 @@ def robot_frame(vectors_xy: FloatArray, theta: FloatArray) -> FloatArray:
     c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
     x, y = vectors_xy[:, :, 0], vectors_xy[:, :, 1]
     return np.stack([x * c + y * s, y * c - x * s], axis=-1)
-
-
-def record_maker(cls: type[RecordT]) -> Callable[..., RecordT]:
-    """A cheaper ``cls(*values)`` for a frozen, slotted dataclass ``cls`` (all fields given).
-
-    A frozen dataclass's ``__init__`` sets each field with its own ``object.__setattr__`` call
-    (about 60 ns a field: 0.6 microseconds for a snapshot). The maker is a mutable twin class
-    with the same fields and slots, whose ``__init__`` stores them plainly and then turns the
-    new instance into a ``cls`` by assigning its ``__class__`` (Python allows it between classes
-    of the same slots): about a quarter of the cost, and the instance that ``cls(*values)``
-    makes. It does not run ``cls.__post_init__``: callers pass values that need no checking.
-    ``cls`` itself is returned when it is not such a class or the twin does not turn into one.
-    """
-    params = getattr(cls, "__dataclass_params__", None)
-    names = tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
-    if params is None or not params.frozen or getattr(cls, "__slots__", None) != names:
-        return cls
-
-    def become(record: Any) -> None:
-        record.__class__ = cls
-
-    twin: Callable[..., RecordT] = dataclasses.make_dataclass(
-        f"_Mutable{cls.__name__}",
-        names,
-        slots=True,
-        eq=False,
-        repr=False,
-        namespace={"__post_init__": become},
-    )
-    probe = tuple(object() for _ in names)
-    try:
-        made = twin(*probe)
-    except TypeError:  # pragma: no cover - the slots' layout differs after all
-        return cls
-    if type(made) is not cls or tuple(getattr(made, n) for n in names) != probe:
-        return cls  # pragma: no cover
-    return twin
 
 
 #: ``Snapshot(...)`` with every field given positionally, without the frozen ``__init__`` (the

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from mirosot_sim.config.schema import PLANNER_METHODS
 from mirosot_sim.errors import quote
+from mirosot_sim.records import record_maker
 
 if TYPE_CHECKING:
     from mirosot_sim.config import Config
@@ -91,15 +92,23 @@ Command = Hold | WheelSpeeds | GoToPose | PlanTo | FollowWaypoints | HitBall
 COMMAND_TYPES = frozenset((Hold, WheelSpeeds, GoToPose, PlanTo, FollowWaypoints, HitBall))
 
 
+#: ``GoToPose(...)`` and ``PlanTo(...)`` with every field given, without their frozen ``__init__``
+#: (the away team's commands are mirrored at every tick; a mirrored command needs no check).
+_new_go_to = record_maker(GoToPose)
+_new_plan_to = record_maker(PlanTo)
+
+
 def mirrored(command: Command) -> Command:
     """The same command seen from the other end of the field (rotation by pi about the centre)."""
     if command.__class__ is WheelSpeeds or command.__class__ is Hold:
         return command  # the usual commands of a tick do not depend on the frame
     if isinstance(command, GoToPose):
         theta = None if command.theta is None else command.theta + math.pi
-        return GoToPose(-command.x, -command.y, theta, command.speed_mps)
+        go_to = _new_go_to if command.__class__ is GoToPose else GoToPose
+        return go_to(-command.x, -command.y, theta, command.speed_mps)
     if isinstance(command, PlanTo):
-        return PlanTo(
+        plan_to = _new_plan_to if command.__class__ is PlanTo else PlanTo
+        return plan_to(
             -command.x,
             -command.y,
             command.theta + math.pi,

@@ -39,7 +39,8 @@ import numpy as np
 import numpy.typing as npt
 
 from mirosot_sim.config.schema import VisionConfig
-from mirosot_sim.physics.snapshot import FloatArray, Snapshot, record_maker
+from mirosot_sim.physics.snapshot import FloatArray, Snapshot
+from mirosot_sim.records import record_maker
 
 BoolArray = npt.NDArray[np.bool_]
 

@@ -34,7 +34,7 @@ one flat buffer of 1-D segments (value, p01, p00, lagged value, rate, p11, scrat
 place, neighbours in one operation where they can be; the innovations are computed straight from
 the frame's arrays (its layout is the filter's), the estimate's arrays are views of one copy of
 the buffer, and the estimate is built without its frozen ``__init__``
-(:func:`~mirosot_sim.physics.snapshot.record_maker`). The process noise terms are cached per dt
+(:func:`~mirosot_sim.records.record_maker`). The process noise terms are cached per dt
 (the camera period, give or take the last bits of the clock). The covariance is recomputed every
 frame: it does not settle bit for bit (at a constant dt it ends in a cycle of 2 to 4 frames, and
 dt changes in its last bits in about 40 % of frames, dropouts disturb single objects). A *fast
@@ -57,7 +57,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from mirosot_sim.config.schema import VisionConfig
-from mirosot_sim.physics.snapshot import FloatArray, record_maker
+from mirosot_sim.physics.snapshot import FloatArray
+from mirosot_sim.records import record_maker
 from mirosot_sim.teams import BALL_ID, HOME, ROBOT_IDS
 from mirosot_sim.vision.camera import (
     PI_ARRAY,

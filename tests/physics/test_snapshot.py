@@ -7,8 +7,9 @@ import dataclasses
 import pytest
 
 from mirosot_sim.config import default_config
-from mirosot_sim.physics.snapshot import Snapshot, new_snapshot, record_maker
+from mirosot_sim.physics.snapshot import Snapshot, new_snapshot
 from mirosot_sim.physics.world import World
+from mirosot_sim.records import record_maker
 from mirosot_sim.vision import Detections, Estimate
 
 
