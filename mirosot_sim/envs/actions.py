@@ -32,6 +32,7 @@ from mirosot_sim.config import Config
 from mirosot_sim.control.tracking import wheels_one
 from mirosot_sim.field import Field
 from mirosot_sim.match.pilot import Pilot, PilotStats
+from mirosot_sim.records import record_maker
 from mirosot_sim.strategy.commands import Command, PlanTo, WheelSpeeds
 
 ACTIONS = ("wheels", "velocity", "command")
@@ -46,6 +47,8 @@ FIELDS = {
 #: The turn rate (rad/s) that a ``velocity`` turn entry of 1 asks for: two turns a second, about
 #: what the traction allows a robot at rest to reach in a fifth of a second.
 TURN_RATE_SCALE_RAD_S = 4.0 * math.pi
+#: ``WheelSpeeds(...)`` without its frozen ``__init__`` (a ``wheels`` action's, every step).
+_new_wheel_speeds = record_maker(WheelSpeeds)
 #: The dtypes whose ``tolist`` gives the float64 values directly (numpy's own dtype objects).
 _FLOATS = (np.dtype(np.float32), np.dtype(np.float64))
 
@@ -137,7 +140,7 @@ class ActionCodec:
             w = self.wheel_mps
             it = iter(values)
             for rid, left, right in zip(robots, it, it, strict=True):
-                out[rid] = WheelSpeeds(left * w, right * w)
+                out[rid] = _new_wheel_speeds(left * w, right * w)
         elif self.level == "velocity":
             w, turn = self.wheel_mps, TURN_RATE_SCALE_RAD_S
             for k, rid in enumerate(robots):
