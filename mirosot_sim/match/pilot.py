@@ -227,6 +227,12 @@ class Pilot:
         self._fresh = True
 
     def set_command(self, command: Command) -> None:
+        kind = command.__class__
+        if kind is self.command.__class__ and kind is not FollowWaypoints:
+            # The same kind of order: the plan stays (the pilot re-plans when its target moves),
+            # and an equal command is the same order. No field-by-field comparison needed.
+            self.command = command
+            return
         if command != self.command:
             if isinstance(command, FollowWaypoints):
                 self.waypoint = 0
