@@ -587,7 +587,7 @@ class Match:
         return out
 
     def _view(self, t_s: float, rows: _ViewRows, team: str) -> TeamView:
-        score = self.referee.score
+        goals = self.referee.goals
         if team == HOME:
             own, opponents, other = rows.home, rows.away, AWAY
         else:
@@ -601,8 +601,8 @@ class Match:
             rows.ball_velocity,
             self.field,
             self.config,
-            score[team],
-            score[other],
+            goals(team),
+            goals(other),
             self.restart,
         )
 

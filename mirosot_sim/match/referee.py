@@ -134,6 +134,10 @@ class Referee:
         """Goals per team (a copy)."""
         return dict(self._score)
 
+    def goals(self, team: str) -> int:
+        """``team``'s goals so far (``score`` without its copy)."""
+        return self._score[team]
+
     @property
     def half(self) -> int:
         return self.clock.half

@@ -92,7 +92,10 @@ class TeamView:
     ball = _BallOfView()
 
     def robot(self, robot_id: str) -> RobotView:
-        for r in self.own + self.opponents:
+        for r in self.own:
+            if r.id == robot_id:
+                return r
+        for r in self.opponents:
             if r.id == robot_id:
                 return r
         raise KeyError(robot_id)
