@@ -899,6 +899,18 @@ def test_the_world_refuses_non_finite_set_points_and_placements() -> None:
     targets[4, 1] = math.nan
     with pytest.raises(NonFiniteError, match=r"wheel set-point of away2 is not finite"):
         world.set_wheel_targets(targets)
+    lefts, rights = [0.0] * 6, [0.0] * 6  # the match loop's path: a list per side
+    rights[4] = math.inf
+    with pytest.raises(NonFiniteError, match=r"wheel set-point of away2 is not finite"):
+        world.set_wheel_target_lists(lefts, rights)
+    lefts[1], rights[4] = 1.0, 0.5
+    world.set_wheel_target_lists(lefts, rights)  # taken: the robots' own order, per side
+    world.step_tick()
+    speeds = world.snapshot().wheel_speed.copy()
+    assert speeds[1, 0] > 0.01 and speeds[4, 1] > 0.01
+    speeds[[1, 4]] = 0.0
+    assert np.abs(speeds).max() < 1e-9  # no other robot was asked to move
+    world.set_wheel_target_lists([0.0] * 6, [0.0] * 6)
     with pytest.raises(NonFiniteError, match="placement of home3 is not finite"):
         world.place_robot("home3", 0.0, math.inf, 0.0)
     with pytest.raises(NonFiniteError, match="placement of the ball is not finite"):
