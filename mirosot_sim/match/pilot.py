@@ -227,18 +227,16 @@ class Pilot:
         self._fresh = True
 
     def set_command(self, command: Command) -> None:
-        kind = command.__class__
-        if kind is self.command.__class__ and kind is not FollowWaypoints:
-            # The same kind of order: the plan stays (the pilot re-plans when its target moves),
-            # and an equal command is the same order. No field-by-field comparison needed.
-            self.command = command
-            return
-        if command != self.command:
+        """The robot's new order. Another kind of order drops the plan; an order of the same
+        kind keeps it (the pilot re-plans when its target moves), with no field-by-field
+        comparison, except waypoints, which start from the first unless the order is equal."""
+        if command.__class__ is not self.command.__class__:
+            self.plan = self.avoided = None
             if isinstance(command, FollowWaypoints):
                 self.waypoint = 0
-            if type(command) is not type(self.command):
-                self.plan = self.avoided = None
-            self.command = command
+        elif isinstance(command, FollowWaypoints) and command != self.command:
+            self.waypoint = 0
+        self.command = command
 
     # --- per tick ---------------------------------------------------------------------------
     def drive(

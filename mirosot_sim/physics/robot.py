@@ -267,8 +267,8 @@ class RobotFleet:
     def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
         """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
         calls them once each; local names cost less than this object's attributes)."""
-        dot, multiply, negative, clip = self._dot, np.multiply, np.negative, self._clip
-        arm = PROBE_ARM_M
+        assert PROBE_ARM_M == 1.0, "post_step's -omega is the anchor speed of a 1 m arm only"
+        dot, negative, clip = self._dot, np.negative, self._clip
         robots, e_theta, ztheta, zt = self._robots, self._e_theta, self._ztheta, self._zt
         low, high, zu, zw, zfree = (
             self._minus_one,
@@ -299,15 +299,12 @@ class RobotFleet:
             dot(zt, probe_matrix, out=probe_rows)
 
         def post_step() -> None:
-            """The wheels' speeds after the step: their probes' anchor speeds."""
-            multiply(probe_omega_t, -arm, out=zw)
-
-        def post_step_unit_arm() -> None:
-            """:func:`post_step` for an arm of 1 m: ``-omega``, exactly what the product gives,
-            in a cheaper numpy call (a third less on these strided rows)."""
+            """The wheels' speeds after the step: their probes' anchor speeds ``-arm omega``,
+            for the 1 m arm ``-omega`` (the product's bits, a cheaper numpy call on these strided
+            rows)."""
             negative(probe_omega_t, out=zw)
 
-        return pre_step, post_step_unit_arm if arm == 1.0 else post_step
+        return pre_step, post_step
 
     # --- commands and state -----------------------------------------------------------------------
     def set_wheel_targets(self, targets: npt.ArrayLike) -> None:
@@ -315,10 +312,7 @@ class RobotFleet:
         t = np.asarray(targets, dtype=np.float64)
         if t.shape != (self.count, 2):
             raise ValueError(f"wheel targets must be ({self.count}, 2), got {t.shape}")
-        offset = self._zoff
-        self._clip(t.T, self._min_target, self._max_target, out=offset)
-        np.multiply(offset, self._offset_gain, out=offset)
-        self._direct = False
+        self.set_wheel_target_rows(t.T)
 
     def set_wheel_target_rows(self, targets: FloatArray) -> None:
         """:meth:`set_wheel_targets` from a (2, N) array: the left set-points, then the right."""

@@ -355,7 +355,7 @@ class Trajectory(Sampling):
 
     @cached_property
     def _starts(self) -> list[float]:
-        return list(self.starts.tolist())
+        return self.starts.tolist()  # type: ignore[no-any-return]
 
     def sample_point(self, t: float) -> ReferencePoint:
         """``sample`` for one time, through the segment's own float path."""

@@ -46,8 +46,8 @@ BoolArray = npt.NDArray[np.bool_]
 
 TAU = 2.0 * math.pi
 # The same constants as 0-d arrays: a ufunc takes them faster than Python floats, same results.
-PI_ARRAY = np.array(math.pi)
-TAU_ARRAY = np.array(TAU)
+_PI_ARRAY = np.array(math.pi)
+_TAU_ARRAY = np.array(TAU)
 
 
 def wrap_angles(angle: FloatArray, out: FloatArray | None = None) -> FloatArray:
@@ -59,13 +59,13 @@ def wrap_angles(angle: FloatArray, out: FloatArray | None = None) -> FloatArray:
     if out is None:
         return np.asarray((angle + math.pi) % TAU - math.pi, dtype=np.float64)
     if out is angle:  # in place (the usual call): the operators are cheaper calls than out=
-        out += PI_ARRAY
-        out %= TAU_ARRAY
-        out -= PI_ARRAY
+        out += _PI_ARRAY
+        out %= _TAU_ARRAY
+        out -= _PI_ARRAY
         return out
-    np.add(angle, PI_ARRAY, out=out)
-    np.remainder(out, TAU_ARRAY, out=out)
-    np.subtract(out, PI_ARRAY, out=out)
+    np.add(angle, _PI_ARRAY, out=out)
+    np.remainder(out, _TAU_ARRAY, out=out)
+    np.subtract(out, _PI_ARRAY, out=out)
     return out
 
 
@@ -146,10 +146,8 @@ class Camera:
         ball = measured[3 * n :]
         pose += snapshot.robot_pose
         ball += snapshot.ball_position
-        heading = measured[2 : 3 * n : 3]  # wrap_angles in place, inlined
-        heading += PI_ARRAY
-        heading %= TAU_ARRAY
-        heading -= PI_ARRAY
+        heading = measured[2 : 3 * n : 3]
+        wrap_angles(heading, out=heading)
         seen = uniform >= self._dropout_probability
         ball_seen = True
         if np.count_nonzero(seen) <= n:  # something was dropped

@@ -61,8 +61,6 @@ from mirosot_sim.physics.snapshot import FloatArray
 from mirosot_sim.records import record_maker
 from mirosot_sim.teams import BALL_ID, HOME, ROBOT_IDS
 from mirosot_sim.vision.camera import (
-    PI_ARRAY,
-    TAU_ARRAY,
     BoolArray,
     Detections,
     frozen,
@@ -284,10 +282,8 @@ class Estimator:
                 return False  # lost: the general path lets go of it
             seen = seen_object[self._object_of_channel]
             innovation[~seen] = 0.0
-        heading = self._innovation_heading  # wrap_angles in place, inlined
-        heading += PI_ARRAY
-        heading %= TAU_ARRAY
-        heading -= PI_ARRAY
+        heading = self._innovation_heading
+        wrap_angles(heading, out=heading)
         sq = innovation * innovation
         s = p00 + self._r
         limit = np.minimum(s * self._gate_sq_per_channel, self._screen_sq)
@@ -299,10 +295,7 @@ class Estimator:
             k0 = np.where(seen, k0, 0.0)
             k1 = np.where(seen, k1, 0.0)
         self._apply_gains(k0, k1, innovation)
-        heading = self._value_heading
-        heading += PI_ARRAY
-        heading %= TAU_ARRAY
-        heading -= PI_ARRAY
+        wrap_angles(self._value_heading, out=self._value_heading)
         if seen is None:
             if self._coasting:
                 self._unseen_frames.fill(0)
@@ -405,10 +398,7 @@ class Estimator:
         lagged = self._lagged
         np.multiply(self._rate, latency, out=lagged)
         lagged += self._value
-        heading = self._lagged_heading  # wrap_angles in place, inlined
-        heading += PI_ARRAY
-        heading %= TAU_ARRAY
-        heading -= PI_ARRAY
+        wrap_angles(self._lagged_heading, out=self._lagged_heading)
         out = frozen(self._output.copy())  # one fresh array; read-only views of it
         n, c = self._n, self._channels
         return _new_estimate(  # positional, in field order

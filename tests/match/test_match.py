@@ -16,7 +16,7 @@ from mirosot_sim.match.loop import Match
 from mirosot_sim.match.pilot import Pilot, PilotStats, RobotScene
 from mirosot_sim.match.scenario import load_scenario
 from mirosot_sim.planning import Obstacle, Plan
-from mirosot_sim.strategy.commands import GoToPose, Hold, WheelSpeeds
+from mirosot_sim.strategy.commands import FollowWaypoints, GoToPose, Hold, PlanTo, WheelSpeeds
 from mirosot_sim.testing import assert_deterministic, config_with, mirrored, play, situation
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
@@ -235,3 +235,25 @@ def test_the_pilot_returns_its_wheel_set_points() -> None:
     assert 0.5 * (left + right) == pytest.approx(pilot.last_v)
     assert v < pilot.last_v <= v + cfg.planner.at_max_mps2 * dt + 1e-12
     assert pilot.last_omega == pytest.approx(omega - 1.0, abs=1e-12)
+
+
+def test_a_new_order_keeps_the_plan_only_when_it_is_of_the_same_kind() -> None:
+    """``Pilot.set_command``: another kind of order drops the plan, the same kind keeps it (the
+    pilot re-plans when the target moves), and waypoints restart unless the order is equal."""
+    cfg = config_with()
+    pilot = Pilot("home1", cfg, PilotStats(), Field(cfg.field))
+    plan = object()
+    pilot.set_command(PlanTo(0.3, 0.0, 0.0, 1.0))
+    pilot.plan = plan  # type: ignore[assignment]
+    moved = PlanTo(0.35, 0.0, 0.0, 1.0)
+    pilot.set_command(moved)
+    assert pilot.command is moved and pilot.plan is plan
+    pilot.set_command(GoToPose(0.3, 0.0))
+    assert pilot.plan is None and isinstance(pilot.command, GoToPose)
+    route = FollowWaypoints(((0.1, 0.0), (0.2, 0.0), (0.3, 0.0)))
+    pilot.set_command(route)
+    pilot.waypoint = 2
+    pilot.set_command(FollowWaypoints(((0.1, 0.0), (0.2, 0.0), (0.3, 0.0))))  # equal: goes on
+    assert pilot.waypoint == 2
+    pilot.set_command(FollowWaypoints(((0.1, 0.0), (0.2, 0.1))))  # new waypoints: from the first
+    assert pilot.waypoint == 0
