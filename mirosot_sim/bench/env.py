@@ -17,6 +17,11 @@ kick-off of a full default-config match (vision, every rule; reset at each goal)
   (``--psim-python PATH``, e.g. a virtual environment's ``bin/python``) or given as a figure
   (``--psim-steps-per-s``). The floors are 1.5x pSim's steps per second with idle opponents and
   1.0x with the default team.
+- ``--stages``: one more run of each, actions drawn ahead, with every stage of the tick timed
+  (:mod:`~mirosot_sim.bench.stages`) and the env's own share (``env``: the action's decoding, the
+  observation, the reward and the info, over ``Match.step``), in microseconds per step. With
+  pSim's figure it adds the time a step may take to meet each floor and the part of it that the
+  world's stages (physics, snapshot, camera, estimator, referee) already take.
 
 Prints one JSON object. Wall time on purpose: this is not part of a match.
 """
@@ -33,6 +38,8 @@ from functools import partial
 from typing import Any
 
 import numpy as np
+
+from mirosot_sim.bench.stages import WORLD_STAGES, StageTimers
 
 FLOOR_VS_PSIM_IDLE = 1.5
 FLOOR_VS_PSIM_DEFAULT = 1.0
@@ -71,6 +78,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--psim-python", help="a Python with pSim installed, to measure it here")
     p.add_argument("--psim-steps-per-s", type=float, help="pSim's figure, measured elsewhere")
+    p.add_argument("--stages", action="store_true", help="also time each stage of a step")
     return p.parse_args(argv)
 
 
@@ -118,6 +126,41 @@ def bare_steps_per_s(opponent: str, seconds: float, seed: int) -> float:
         if step.done or any(e.kind == "goal" for e in step.events):
             match.reset()
     return n / (time.perf_counter() - t0)
+
+
+def env_stages(opponent: str, seconds: float, seed: int) -> dict[str, float]:
+    """The run of :func:`env_steps_per_s` with the actions drawn ahead, every stage of the tick
+    timed: microseconds per step of each, ``other`` (the rest of ``Match.step``), ``env`` (the
+    rest of the env's step, and its resets), ``world`` (the sum of the world's stages) and
+    ``total``."""
+    from mirosot_sim.envs.gym_env import MiroSotEnv
+
+    env = MiroSotEnv(opponent=opponent, action="wheels", frame_skip=1)
+    env.reset(seed=seed)
+    space = env.action_space
+    space.seed(seed)
+    n = round(seconds * CAMERA_RATE_HZ)
+    actions = [space.sample() for _ in range(n)]
+    match = env.session.match
+    assert match is not None  # reset made it
+    timers = StageTimers()
+    timers.install(match)
+    stepping = StageTimers()  # Match.step as a whole: what the env adds is the rest
+    stepping.timed(match, "step", "step")
+    t0 = time.perf_counter()
+    for action in actions:
+        _, _, terminated, truncated, _ = env.step(action)
+        if terminated or truncated:
+            env.reset()
+            timers.install(match)  # the reset built new parts
+    wall = time.perf_counter() - t0
+    step_s = stepping.spent["step"]
+    out = timers.per_tick(step_s, n)
+    del out["total"]  # Match.step's: the step's total is the env's
+    out["env"] = round(1e6 * (wall - step_s) / n, 1)
+    out["world"] = round(sum(out[stage] for stage in WORLD_STAGES), 1)
+    out["total"] = round(1e6 * wall / n, 1)
+    return out
 
 
 def best_interleaved(runs: int, measures: dict[str, Callable[[], float]]) -> dict[str, float]:
@@ -176,6 +219,14 @@ def main(argv: list[str] | None = None) -> int:
             out[opponent]["vs_psim"] = round(ratio, 3)
             out[opponent]["floor_vs_psim"] = floor
             out[opponent]["meets_floor"] = ratio >= floor
+    if args.stages:
+        for opponent, floor in (("idle", FLOOR_VS_PSIM_IDLE), ("default", FLOOR_VS_PSIM_DEFAULT)):
+            figures = out[opponent]
+            figures["stages_us_per_step"] = stages = env_stages(opponent, args.seconds, args.seed)
+            if psim is not None:  # the floor's time per step, and what the world leaves of it
+                budget = 1e6 / (floor * psim)
+                figures["floor_us_per_step"] = round(budget, 1)
+                figures["floor_left_after_world_us"] = round(budget - stages["world"], 1)
     out["python"] = platform.python_version()
     print(json.dumps(out))
     return 0

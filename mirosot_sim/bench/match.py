@@ -17,9 +17,10 @@ import argparse
 import json
 import platform
 import time
-from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from mirosot_sim.bench.stages import StageTimers
 
 if TYPE_CHECKING:
     from mirosot_sim.match.loop import Match
@@ -88,36 +89,8 @@ def main(argv: list[str] | None = None) -> int:
 def stages(match: Match) -> dict[str, float]:
     """Play ``match`` with each stage of ``Match.tick`` timed: microseconds per camera tick
     (``other``: the loop itself and whatever no stage covers)."""
-    spent: dict[str, float] = {}
-
-    def timed(owner: Any, name: str, stage: str) -> None:
-        call: Callable[..., Any] = getattr(owner, name)
-        spent.setdefault(stage, 0.0)
-
-        def wrapper(*a: Any, **k: Any) -> Any:
-            t0 = time.perf_counter()
-            try:
-                return call(*a, **k)
-            finally:
-                spent[stage] += time.perf_counter() - t0
-
-        setattr(owner, name, wrapper)
-
-    timed(match.camera, "observe", "camera")
-    timed(match.estimator, "update", "estimator")
-    timed(match, "_decide", "decision")
-    for pilot in match.pilots.values():
-        timed(pilot, "drive", "pilots")
-    timed(match.world, "set_wheel_target_lists", "drive")
-    timed(match.world, "step_tick", "physics")
-    timed(match.world, "snapshot", "snapshot")
-    timed(match.referee, "observe", "referee")
-    timed(match, "_observe", "observers")
+    timers = StageTimers()
+    timers.install(match)
     t0 = time.perf_counter()
     result = match.run()
-    wall = time.perf_counter() - t0
-    ticks = max(result.metrics["ticks"], 1)
-    out = {k: round(1e6 * v / ticks, 1) for k, v in sorted(spent.items(), key=lambda kv: -kv[1])}
-    out["other"] = round(1e6 * (wall - sum(spent.values())) / ticks, 1)
-    out["total"] = round(1e6 * wall / ticks, 1)
-    return out
+    return timers.per_tick(time.perf_counter() - t0, result.metrics["ticks"])

@@ -29,3 +29,30 @@ def test_bench_env_is_listed_by_the_cli() -> None:
     from mirosot_sim.cli.bench import available
 
     assert "env" in available()
+
+
+def test_bench_env_stages_add_up_to_the_step_and_measure_the_floor_left(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    args = ["--seconds", "0.5", "--runs", "1", "--psim-steps-per-s", "1000", "--stages"]
+    assert bench_env.main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    for opponent, floor in (("idle", 1.5), ("default", 1.0)):
+        figures = out[opponent]
+        stages = figures["stages_us_per_step"]
+        timed = set(bench_env.WORLD_STAGES) | {"decision", "pilots", "drive", "observers"}
+        assert timed <= set(stages) and all(stages[name] > 0.0 for name in timed)
+        assert stages["env"] > 0.0
+        world = sum(stages[name] for name in bench_env.WORLD_STAGES)
+        assert stages["world"] == pytest.approx(world, abs=0.1)
+        parts = sum(v for k, v in stages.items() if k not in ("world", "total"))
+        assert parts == pytest.approx(stages["total"], rel=1e-3, abs=0.3)
+        assert figures["floor_us_per_step"] == pytest.approx(1e6 / (floor * 1000.0), abs=0.1)
+        left = figures["floor_us_per_step"] - stages["world"]
+        assert figures["floor_left_after_world_us"] == pytest.approx(left, abs=0.1)
+
+
+def test_bench_env_without_stages_has_no_breakdown(capsys: pytest.CaptureFixture[str]) -> None:
+    assert bench_env.main(["--seconds", "0.1", "--runs", "1"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert "stages_us_per_step" not in out["idle"] and "floor_us_per_step" not in out["idle"]
