@@ -9,9 +9,10 @@ kick-off of a full default-config match (vision, every rule; reset at each goal)
 - against ``idle`` opponents and against the ``default`` team;
 - the headline ``steps_per_s`` draws each action from the action space inside the loop, as
   pSim's figure is measured; ``steps_per_s_actions_drawn_ahead`` draws them before the timer;
-- the same ticks bare, without the env: ``Match.step`` with random wheel speed commands built
-  before the timer; ``overhead`` is the env's extra time per step over a bare tick, both with
-  the actions drawn ahead (the ceiling is 10 %);
+- the same ticks bare, without the env: the env's own match stepped by ``Match.step`` with the
+  commands of the same actions, decoded before the timer, reset where the env resets (the same
+  episodes, tick for tick); ``overhead`` is the env's extra time per step over a bare tick, both
+  with the actions drawn ahead (the ceiling is 10 %);
 - the peer pSim (Box2D, Gymnasium + PettingZoo): its ``VSSSGymEnv``, 3 agent robots with random
   actions against 3 adversaries, 60 Hz, measured here by a Python that has pSim installed
   (``--psim-python PATH``, e.g. a virtual environment's ``bin/python``) or given as a figure
@@ -35,11 +36,15 @@ import subprocess
 import time
 from collections.abc import Callable
 from functools import partial
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from mirosot_sim.bench.stages import WORLD_STAGES, StageTimers
+from mirosot_sim.match.events import EventKind
+
+if TYPE_CHECKING:
+    from mirosot_sim.envs.gym_env import MiroSotEnv
 
 FLOOR_VS_PSIM_IDLE = 1.5
 FLOOR_VS_PSIM_DEFAULT = 1.0
@@ -82,18 +87,26 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def env_steps_per_s(opponent: str, seconds: float, seed: int, sample: bool = True) -> float:
-    """One run of the env: random ``wheels`` actions, reset at each episode's end; ``sample``:
-    drawn from the action space in the loop (as pSim's figure is measured), else drawn ahead
-    (the env alone, against the bare tick)."""
+def prepared(opponent: str, seconds: float, seed: int) -> tuple[MiroSotEnv, list[np.ndarray]]:
+    """A reset env against ``opponent`` and the ``wheels`` actions of a run, drawn ahead from its
+    action space (seeded with ``seed``)."""
     from mirosot_sim.envs.gym_env import MiroSotEnv
 
     env = MiroSotEnv(opponent=opponent, action="wheels", frame_skip=1)
     env.reset(seed=seed)
     space = env.action_space
     space.seed(seed)
-    n = round(seconds * CAMERA_RATE_HZ)
-    ahead = [] if sample else [space.sample() for _ in range(n)]
+    return env, [space.sample() for _ in range(round(seconds * CAMERA_RATE_HZ))]
+
+
+def env_steps_per_s(opponent: str, seconds: float, seed: int, sample: bool = True) -> float:
+    """One run of the env: random ``wheels`` actions, reset at each episode's end; ``sample``:
+    drawn from the action space in the loop (as pSim's figure is measured), else drawn ahead
+    (the env alone, against the bare tick)."""
+    env, ahead = prepared(opponent, seconds, seed)
+    space, n = env.action_space, len(ahead)
+    if sample:
+        space.seed(seed)  # the same actions, drawn in the loop
     t0 = time.perf_counter()
     for k in range(n):
         action = space.sample() if sample else ahead[k]
@@ -104,28 +117,20 @@ def env_steps_per_s(opponent: str, seconds: float, seed: int, sample: bool = Tru
 
 
 def bare_steps_per_s(opponent: str, seconds: float, seed: int) -> float:
-    """The same ticks without the env: ``Match.step`` with random wheel speeds prepared ahead."""
-    from mirosot_sim.envs.session import kickoff_scenario, resolve_scenario
-    from mirosot_sim.match.loop import Match
-    from mirosot_sim.strategy.commands import WheelSpeeds
-
-    scenario = resolve_scenario(kickoff_scenario(), opponent, ("home",))
-    wheel = scenario.config.robot.max_wheel_speed_mps
-    n = round(seconds * CAMERA_RATE_HZ)
-    rng = np.random.default_rng(seed)
-    speeds = rng.uniform(-wheel, wheel, (n, 3, 2)).tolist()
-    ids = ("home1", "home2", "home3")
-    commands = [
-        {rid: WheelSpeeds(left, right) for rid, (left, right) in zip(ids, row, strict=True)}
-        for row in speeds
-    ]
-    match = Match(scenario, seed=seed, external_teams=("home",))
+    """The same ticks without the env: the env's own match, ``Match.step`` with the commands of
+    the same actions (decoded before the timer), the env's resets at the same ticks; the
+    episodes are the env's, tick for tick."""
+    env, actions = prepared(opponent, seconds, seed)
+    decode = env.session.codecs[env.team].decode
+    commands = [decode(action) for action in actions]
+    match = env.session.match
+    assert match is not None  # reset made it
     t0 = time.perf_counter()
     for c in commands:
         step = match.step(c)
-        if step.done or any(e.kind == "goal" for e in step.events):
-            match.reset()
-    return n / (time.perf_counter() - t0)
+        if step.done or any(e.kind == EventKind.GOAL for e in step.events):
+            env.reset()  # the env's next episode (its next match seed), as the env run has it
+    return len(commands) / (time.perf_counter() - t0)
 
 
 def env_stages(opponent: str, seconds: float, seed: int) -> dict[str, float]:
@@ -133,14 +138,8 @@ def env_stages(opponent: str, seconds: float, seed: int) -> dict[str, float]:
     timed: microseconds per step of each, ``other`` (the rest of ``Match.step``), ``env`` (the
     rest of the env's step, and its resets), ``world`` (the sum of the world's stages) and
     ``total``."""
-    from mirosot_sim.envs.gym_env import MiroSotEnv
-
-    env = MiroSotEnv(opponent=opponent, action="wheels", frame_skip=1)
-    env.reset(seed=seed)
-    space = env.action_space
-    space.seed(seed)
-    n = round(seconds * CAMERA_RATE_HZ)
-    actions = [space.sample() for _ in range(n)]
+    env, actions = prepared(opponent, seconds, seed)
+    n = len(actions)
     match = env.session.match
     assert match is not None  # reset made it
     timers = StageTimers()

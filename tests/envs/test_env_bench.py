@@ -56,3 +56,20 @@ def test_bench_env_without_stages_has_no_breakdown(capsys: pytest.CaptureFixture
     assert bench_env.main(["--seconds", "0.1", "--runs", "1"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert "stages_us_per_step" not in out["idle"] and "floor_us_per_step" not in out["idle"]
+
+
+def test_bench_env_bare_ticks_are_the_env_runs_ticks() -> None:
+    """The overhead compares like with like: the bare run plays the env run's episodes."""
+    digests = []
+    for bare in (False, True):
+        env, actions = bench_env.prepared("default", 1.0, 5)
+        match = env.session.match
+        assert match is not None
+        decode = env.session.codecs[env.team].decode
+        for action in actions:
+            if bare:
+                match.step(decode(action))
+            else:
+                env.step(action)
+        digests.append((match.result().digest, match.world.time_s))
+    assert digests[0] == digests[1] and digests[0][1] == pytest.approx(1.0)
