@@ -18,11 +18,12 @@ kick-off of a full default-config match (vision, every rule; reset at each goal)
   (``--psim-python PATH``, e.g. a virtual environment's ``bin/python``) or given as a figure
   (``--psim-steps-per-s``). The floors are 1.5x pSim's steps per second with idle opponents and
   1.0x with the default team.
-- ``--stages``: one more run of each, actions drawn ahead, with every stage of the tick timed
-  (:mod:`~mirosot_sim.bench.stages`) and the env's own share (``env``: the action's decoding, the
-  observation, the reward and the info, over ``Match.step``), in microseconds per step. With
-  pSim's figure it adds the time a step may take to meet each floor and the part of it that the
-  world's stages (physics, snapshot, camera, estimator, referee) already take.
+- ``--stages``: ``--runs`` more runs of each (the quickest kept), actions drawn ahead, with
+  every stage of the tick timed (:mod:`~mirosot_sim.bench.stages`) and the env's own share
+  (``env``: the action's decoding, the observation, the reward and the info, over
+  ``Match.step``), in microseconds per step. With pSim's figure it adds the time a step may take
+  to meet each floor (``floor_us_per_step``) and what is left of it once the world's stages
+  (physics, snapshot, camera, estimator, referee) have run (``floor_left_after_world_us``).
 
 Prints one JSON object. Wall time on purpose: this is not part of a match.
 """
@@ -221,7 +222,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.stages:
         for opponent, floor in (("idle", FLOOR_VS_PSIM_IDLE), ("default", FLOOR_VS_PSIM_DEFAULT)):
             figures = out[opponent]
-            figures["stages_us_per_step"] = stages = env_stages(opponent, args.seconds, args.seed)
+            runs = [env_stages(opponent, args.seconds, args.seed) for _ in range(args.runs)]
+            stages = min(runs, key=lambda r: r["total"])  # the quickest run, as for the others
+            figures["stages_us_per_step"] = stages
             if psim is not None:  # the floor's time per step, and what the world leaves of it
                 budget = 1e6 / (floor * psim)
                 figures["floor_us_per_step"] = round(budget, 1)
