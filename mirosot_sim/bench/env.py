@@ -100,28 +100,34 @@ def prepared(opponent: str, seconds: float, seed: int) -> tuple[MiroSotEnv, list
     return env, [space.sample() for _ in range(round(seconds * CAMERA_RATE_HZ))]
 
 
-def env_steps_per_s(opponent: str, seconds: float, seed: int, sample: bool = True) -> float:
-    """One run of the env: random ``wheels`` actions, reset at each episode's end; ``sample``:
-    drawn from the action space in the loop (as pSim's figure is measured), else drawn ahead
-    (the env alone, against the bare tick)."""
-    env, ahead = prepared(opponent, seconds, seed)
-    space, n = env.action_space, len(ahead)
-    if sample:
-        space.seed(seed)  # the same actions, drawn in the loop
+def run_env(
+    env: MiroSotEnv,
+    actions: list[np.ndarray],
+    sample_seed: int | None = None,
+    after_reset: Callable[[], None] | None = None,
+) -> float:
+    """Steps per second of ``env`` stepped with ``actions``, reset at each episode's end (then
+    ``after_reset`` is called); ``sample_seed``: draw them in the loop instead, from the action
+    space seeded with it (the same actions when it is the seed they were drawn ahead with)."""
+    space = env.action_space
+    if sample_seed is not None:
+        space.seed(sample_seed)
     t0 = time.perf_counter()
-    for k in range(n):
-        action = space.sample() if sample else ahead[k]
+    for action in actions:
+        if sample_seed is not None:
+            action = space.sample()
         _, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
             env.reset()
-    return n / (time.perf_counter() - t0)
+            if after_reset is not None:
+                after_reset()
+    return len(actions) / (time.perf_counter() - t0)
 
 
-def bare_steps_per_s(opponent: str, seconds: float, seed: int) -> float:
-    """The same ticks without the env: the env's own match, ``Match.step`` with the commands of
-    the same actions (decoded before the timer), the env's resets at the same ticks; the
-    episodes are the env's, tick for tick."""
-    env, actions = prepared(opponent, seconds, seed)
+def run_bare(env: MiroSotEnv, actions: list[np.ndarray]) -> float:
+    """Steps per second of the same ticks without the env: its own match, ``Match.step`` with
+    the actions' commands (decoded before the timer), reset where the env resets (its next
+    match seed): the env's episodes, tick for tick."""
     decode = env.session.codecs[env.team].decode
     commands = [decode(action) for action in actions]
     match = env.session.match
@@ -130,8 +136,21 @@ def bare_steps_per_s(opponent: str, seconds: float, seed: int) -> float:
     for c in commands:
         step = match.step(c)
         if step.done or any(e.kind == EventKind.GOAL for e in step.events):
-            env.reset()  # the env's next episode (its next match seed), as the env run has it
+            env.reset()
     return len(commands) / (time.perf_counter() - t0)
+
+
+def env_steps_per_s(opponent: str, seconds: float, seed: int, sample: bool = True) -> float:
+    """One run of the env: random ``wheels`` actions; ``sample``: drawn from the action space in
+    the loop (as pSim's figure is measured), else drawn ahead (the env alone, against the bare
+    tick)."""
+    env, actions = prepared(opponent, seconds, seed)
+    return run_env(env, actions, seed if sample else None)
+
+
+def bare_steps_per_s(opponent: str, seconds: float, seed: int) -> float:
+    """The ticks of :func:`env_steps_per_s` bare (:func:`run_bare`)."""
+    return run_bare(*prepared(opponent, seconds, seed))
 
 
 def env_stages(opponent: str, seconds: float, seed: int) -> dict[str, float]:
@@ -140,20 +159,14 @@ def env_stages(opponent: str, seconds: float, seed: int) -> dict[str, float]:
     rest of the env's step, and its resets), ``world`` (the sum of the world's stages) and
     ``total``."""
     env, actions = prepared(opponent, seconds, seed)
-    n = len(actions)
     match = env.session.match
     assert match is not None  # reset made it
     timers = StageTimers()
     timers.install(match)
     stepping = StageTimers()  # Match.step as a whole: what the env adds is the rest
     stepping.timed(match, "step", "step")
-    t0 = time.perf_counter()
-    for action in actions:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            env.reset()
-            timers.install(match)  # the reset built new parts
-    wall = time.perf_counter() - t0
+    n = len(actions)
+    wall = n / run_env(env, actions, after_reset=partial(timers.install, match))  # new parts
     step_s = stepping.spent["step"]
     out = timers.per_tick(step_s, n)
     del out["total"]  # Match.step's: the step's total is the env's

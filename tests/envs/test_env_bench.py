@@ -59,17 +59,20 @@ def test_bench_env_without_stages_has_no_breakdown(capsys: pytest.CaptureFixture
 
 
 def test_bench_env_bare_ticks_are_the_env_runs_ticks() -> None:
-    """The overhead compares like with like: the bare run plays the env run's episodes."""
-    digests = []
-    for bare in (False, True):
-        env, actions = bench_env.prepared("default", 1.0, 5)
+    """The overhead compares like with like: the bare run, and the env run with its actions
+    drawn ahead or in the loop, play the same episodes tick for tick (a goal and its reset
+    included: with seed 7 a goal ends the first episode at 2.717 s)."""
+    runs = []
+    for run in ("ahead", "sampled", "bare"):
+        env, actions = bench_env.prepared("default", 3.0, 7)
         match = env.session.match
         assert match is not None
-        decode = env.session.codecs[env.team].decode
-        for action in actions:
-            if bare:
-                match.step(decode(action))
-            else:
-                env.step(action)
-        digests.append((match.result().digest, match.world.time_s))
-    assert digests[0] == digests[1] and digests[0][1] == pytest.approx(1.0)
+        first_seed = match.seed
+        if run == "bare":
+            bench_env.run_bare(env, actions)
+        else:
+            bench_env.run_env(env, actions, 7 if run == "sampled" else None)
+        assert match.seed != first_seed  # the goal's reset: the env's next episode
+        runs.append((match.result().digest, match.seed, round(match.world.time_s, 6)))
+    assert runs[0] == runs[1] == runs[2]
+    assert runs[0][2] == pytest.approx(3.0 - 2.717, abs=1e-3)
