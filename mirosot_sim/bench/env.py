@@ -49,6 +49,8 @@ if TYPE_CHECKING:
 
 FLOOR_VS_PSIM_IDLE = 1.5
 FLOOR_VS_PSIM_DEFAULT = 1.0
+#: Each opponent's floor, as a multiple of pSim's steps per second.
+FLOORS_VS_PSIM = {"idle": FLOOR_VS_PSIM_IDLE, "default": FLOOR_VS_PSIM_DEFAULT}
 MAX_OVERHEAD = 0.10
 CAMERA_RATE_HZ = 60
 
@@ -203,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     out["runs"] = args.runs
     psim = args.psim_steps_per_s
     measures: dict[str, Callable[[], float]] = {}
-    for opponent in ("idle", "default"):
+    for opponent in FLOORS_VS_PSIM:
         measures[f"{opponent}:env"] = partial(env_steps_per_s, opponent, args.seconds, args.seed)
         measures[f"{opponent}:alone"] = partial(
             env_steps_per_s, opponent, args.seconds, args.seed, False
@@ -213,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
         measures["psim"] = partial(psim_steps_per_s, args.psim_python, args.seconds, 1)
     measured = best_interleaved(args.runs, measures)
     psim = measured.get("psim", psim)
-    for opponent in ("idle", "default"):
+    for opponent in FLOORS_VS_PSIM:
         env_sps, alone = measured[f"{opponent}:env"], measured[f"{opponent}:alone"]
         bare = measured[f"{opponent}:bare"]
         overhead = bare / alone - 1.0  # the env's extra time per step over a bare tick
@@ -227,13 +229,13 @@ def main(argv: list[str] | None = None) -> int:
         }
     if psim is not None:
         out["psim_steps_per_s"] = round(psim, 1)
-        for opponent, floor in (("idle", FLOOR_VS_PSIM_IDLE), ("default", FLOOR_VS_PSIM_DEFAULT)):
+        for opponent, floor in FLOORS_VS_PSIM.items():
             ratio = out[opponent]["steps_per_s"] / psim
             out[opponent]["vs_psim"] = round(ratio, 3)
             out[opponent]["floor_vs_psim"] = floor
             out[opponent]["meets_floor"] = ratio >= floor
     if args.stages:
-        for opponent, floor in (("idle", FLOOR_VS_PSIM_IDLE), ("default", FLOOR_VS_PSIM_DEFAULT)):
+        for opponent, floor in FLOORS_VS_PSIM.items():
             figures = out[opponent]
             runs = [env_stages(opponent, args.seconds, args.seed) for _ in range(args.runs)]
             stages = min(runs, key=lambda r: r["total"])  # the quickest run, as for the others
