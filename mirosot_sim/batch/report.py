@@ -15,7 +15,8 @@ source hash (the ``.py`` files of each strategy's package). Then per scenario:
 - the comparison's checks, the metrics that moved first (p-value, test, the smallest change the
   run could see, and for the goal difference the seeds that would find ``--detect`` goals);
 - the slowest matches (wall time) and the failed ones with their error, and every match in a
-  folded table, with a link to its MP4 when ``--videos-of`` recorded it.
+  folded table, with a link to its MP4 when ``--videos-of`` recorded it and to its HTML replay
+  when ``--replays-of`` did.
 
 Figures carry ``data-field`` / ``data-value`` (tables) and ``data-seed`` / ``data-gd``
 (chart dots) attributes with the unrounded numbers, so a program can check the report against
@@ -52,6 +53,8 @@ BETTER_COLOUR = "#2ca02c"
 SAME_COLOUR = "#c8c8c8"
 #: Where ``--videos-of`` puts the MP4s, beside the report.
 VIDEOS_DIR = "videos"
+#: Where ``--replays-of`` puts the HTML replays, beside the report.
+REPLAYS_DIR = "replays"
 VIDEO_CHOICES = ("none", "failed", "all")
 
 _CSS = """
@@ -78,7 +81,7 @@ class ReportData:
     baseline: Mapping[str, PerMatch] | None = None
     comparison: Comparison | None = None
     command: Sequence[str] = ()
-    videos: Mapping[tuple[str, int], str] | None = None
+    videos: Mapping[tuple[str, int], str | Sequence[str]] | None = None
 
 
 def write_report(path: str | Path, data: ReportData) -> Path:
@@ -455,12 +458,20 @@ def _checks_table(checks: Sequence[MetricCheck]) -> str:
     return '<table class="checks">' + "".join(rows) + "</table>"
 
 
-def _video_cell(videos: Mapping[tuple[str, int], str], r: Mapping[str, Any]) -> str:
-    link = videos.get((str(r["scenario"]), int(r["seed"])))
-    return f'<td><a href="{_e(link)}">MP4</a></td>' if link else "<td></td>"
+def _video_cell(videos: Mapping[tuple[str, int], str | Sequence[str]], r: Mapping[str, Any]) -> str:
+    got = videos.get((str(r["scenario"]), int(r["seed"]))) or ()
+    links = [got] if isinstance(got, str) else list(got)
+    return (
+        "<td>"
+        + " ".join(
+            f'<a href="{_e(link)}">{"MP4" if link.endswith(".mp4") else "replay"}</a>'
+            for link in links
+        )
+        + "</td>"
+    )
 
 
-def _match_row(r: Mapping[str, Any], videos: Mapping[tuple[str, int], str]) -> str:
+def _match_row(r: Mapping[str, Any], videos: Mapping[tuple[str, int], str | Sequence[str]]) -> str:
     score = r.get("score") or {}
     wall = r.get("wall_time_s")
     status = str(r.get("status"))
@@ -481,7 +492,7 @@ _MATCH_HEAD = (
 
 
 def _matches_tables(
-    records: Sequence[Mapping[str, Any]], videos: Mapping[tuple[str, int], str]
+    records: Sequence[Mapping[str, Any]], videos: Mapping[tuple[str, int], str | Sequence[str]]
 ) -> str:
     def wall(r: Mapping[str, Any]) -> float:
         w = r.get("wall_time_s")
@@ -534,10 +545,12 @@ def record_videos(
     *,
     config: Sequence[str] = (),
     duration_s: float | None = None,
+    replays: bool = False,
 ) -> dict[tuple[str, int], str]:
     """Re-play the chosen matches (a match depends only on its scenario and seed, so it plays
-    the same again) with the recorder, into ``videos/`` beside the report; (scenario, seed) ->
-    the MP4's path relative to the report. A scenario that no longer loads gets no video."""
+    the same again) with the recorder, into ``videos/`` beside the report (``replays``: HTML
+    replays into ``replays/``); (scenario, seed) -> the file's path relative to the report. A
+    scenario that no longer loads gets none."""
     chosen = chosen_matches(records, which)
     if not chosen:
         return {}
@@ -545,21 +558,23 @@ def record_videos(
     from mirosot_sim.match.loop import Match
     from mirosot_sim.match.scenario import load_scenario
     from mirosot_sim.render.recorder import Recorder
+    from mirosot_sim.render.recording import ReplayWriter
 
-    folder = Path(report_path).parent / VIDEOS_DIR
+    where = REPLAYS_DIR if replays else VIDEOS_DIR
+    folder = Path(report_path).parent / where
     folder.mkdir(parents=True, exist_ok=True)
     out: dict[tuple[str, int], str] = {}
     for r in chosen:
         name, seed = str(r["scenario"]), int(r["seed"])
-        target = folder / f"{_safe(name)}-seed{seed}.mp4"
+        target = folder / f"{_safe(name)}-seed{seed}.{'html' if replays else 'mp4'}"
         try:
             scenario = load_scenario(str(r["source"]), config_overrides=tuple(config))
-            recorder = Recorder(video=target)
-            Match(scenario, seed=seed, duration_s=duration_s, observers=[recorder]).run()
+            observer = ReplayWriter(target) if replays else Recorder(video=target)
+            Match(scenario, seed=seed, duration_s=duration_s, observers=[observer]).run()
         except InputError:
             continue
         if target.exists():
-            out[(name, seed)] = f"{VIDEOS_DIR}/{target.name}"
+            out[(name, seed)] = f"{where}/{target.name}"
     return out
 
 

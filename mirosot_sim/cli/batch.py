@@ -123,6 +123,13 @@ def register(sub: Any) -> None:
         help="re-play these matches with the recorder into videos/ beside the report and link "
         "them (default none; needs the render extra)",
     )
+    p.add_argument(
+        "--replays-of",
+        choices=VIDEO_CHOICES,
+        default="none",
+        help="re-play these matches into HTML replays in replays/ beside the report and link "
+        "them (default none)",
+    )
     p.set_defaults(func=run)
 
 
@@ -216,6 +223,8 @@ def _check_report_args(args: argparse.Namespace) -> None:
 
     if args.videos_of != "none" and not args.report:
         raise InputError("--videos-of needs --report", source="<command line>", key="--videos-of")
+    if args.replays_of != "none" and not args.report:
+        raise InputError("--replays-of needs --report", source="<command line>", key="--replays-of")
     if args.report and not Path(args.report).resolve().parent.is_dir():
         raise InputError(
             "the report's directory does not exist", source=args.report, key="--report"
@@ -233,16 +242,29 @@ def _write_report(args: argparse.Namespace, report: Any, baseline: Any, comparis
     videos = record_videos(
         report.records, args.report, args.videos_of, config=args.config, duration_s=args.duration
     )
+    replays = record_videos(
+        report.records,
+        args.report,
+        args.replays_of,
+        config=args.config,
+        duration_s=args.duration,
+        replays=True,
+    )
+    links: dict[tuple[str, int], list[str]] = {}
+    for found in (videos, replays):
+        for key, link in found.items():
+            links.setdefault(key, []).append(link)
     data = ReportData(
         summary=report.summary,
         records=report.records,
         baseline=baseline,
         comparison=comparison,
         command=["mirosot-sim", *sys.argv[1:]],
-        videos=videos,
+        videos=links,
     )
     write_report(args.report, data)
-    print(f"report: {args.report}" + (f" ({len(videos)} videos)" if videos else ""))
+    made = [f"{len(videos)} videos"] * bool(videos) + [f"{len(replays)} replays"] * bool(replays)
+    print(f"report: {args.report}" + (f" ({', '.join(made)})" if made else ""))
 
 
 def _table(summaries: Any) -> str:

@@ -57,6 +57,12 @@ def add_match_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--trace", metavar="FILE.csv", help="write t,id,x,y,theta,vx,vy,omega rows")
+    p.add_argument(
+        "--replay",
+        metavar="FILE.html",
+        help="write a replay: a self-contained HTML page to scrub the match in a browser "
+        "(FILE.json: the recording alone; docs/replays.md)",
+    )
     add_video_arguments(p)
 
 
@@ -141,6 +147,10 @@ def output_observers(args: argparse.Namespace) -> list[Any]:
     observers: list[Any] = []
     if args.trace:
         observers.append(TraceWriter(args.trace))
+    if getattr(args, "replay", None):
+        from mirosot_sim.render.recording import ReplayWriter
+
+        observers.append(ReplayWriter(args.replay, verbose=not args.json))
     if args.video or args.frames:
         try:
             from mirosot_sim.render.recorder import recorder_from_args
@@ -219,6 +229,8 @@ def check_outputs(args: argparse.Namespace) -> None:
 
     if args.trace:
         check_output_file(args.trace, "--trace")
+    if getattr(args, "replay", None):
+        check_output_file(args.replay, "--replay")
     if getattr(args, "video", None):
         check_output_file(args.video, "--video")
     if getattr(args, "frames", None):

@@ -59,19 +59,22 @@ class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ign
         render_width_px: int = 640,
     ) -> None:
         teams = tuple(teams)
-        if not teams or any(t not in TEAMS for t in teams):
-            raise ValueError(f"teams must be some of {', '.join(TEAMS)}; got {teams!r}")
+        if any(t not in TEAMS for t in teams) or (not teams and render_mode is None):
+            raise ValueError(
+                f"teams must be some of {', '.join(TEAMS)} (none only to watch it with a "
+                f"render_mode); got {teams!r}"
+            )
         opts = options(action, observation, reward, frame_skip, end_on_goal, max_episode_s)
         self.session = session = Session(resolve_scenario(scenario, opponent, teams), teams, opts)
         self.possible_agents = [r for r in session.robot_ids if team_of(r) in session.external]
-        if not self.possible_agents:
+        if teams and not self.possible_agents:
             raise ValueError(f"the scenario has no robots of {', '.join(teams)} to act")
         self.agents: list[str] = []
         self._team = {rid: team_of(rid) for rid in self.possible_agents}
         self._layouts = {rid: session.layout(self._team[rid], rid) for rid in self.possible_agents}
-        block = session.codecs[self._team[self.possible_agents[0]]].block
         self._action_spaces = {
-            rid: ActionBox(-1.0, 1.0, (block,), np.float32) for rid in self.possible_agents
+            rid: ActionBox(-1.0, 1.0, (session.codecs[self._team[rid]].block,), np.float32)
+            for rid in self.possible_agents
         }
         self._observation_spaces = {
             rid: spaces.Box(-1.0, 1.0, (lay.size,), np.float32)
@@ -88,6 +91,11 @@ class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ign
             else None
         )
         self._rng: np.random.Generator | None = None
+
+    @property
+    def over(self) -> bool:
+        """Whether the episode is over (with no agents, ``teams=()``, the only way to tell)."""
+        return bool(self.session.over)
 
     # the same space object every call (PettingZoo's API test checks it)
     def observation_space(self, agent: str) -> spaces.Box:

@@ -31,7 +31,10 @@ def check_render_mode(mode: str | None) -> str | None:
     if mode is not None and mode not in RENDER_MODES:
         raise ValueError(f"render_mode must be one of {', '.join(RENDER_MODES)}; got {mode!r}")
     if mode == "human" and not has_display():
-        raise ValueError("render_mode='human' needs a display (DISPLAY or WAYLAND_DISPLAY)")
+        raise ValueError(
+            "no display: use --video or --replay (render_mode='human' needs DISPLAY or "
+            "WAYLAND_DISPLAY; render_mode='rgb_array' draws without one)"
+        )
     return mode
 
 

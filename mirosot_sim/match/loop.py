@@ -52,7 +52,7 @@ from mirosot_sim.match.overlays import PathOverlay
 from mirosot_sim.match.pilot import Pilot, PilotStats, RobotScene
 from mirosot_sim.match.referee import Referee
 from mirosot_sim.match.scenario import Scenario
-from mirosot_sim.match.script import BallAction, ScriptCommand, Timeline
+from mirosot_sim.match.script import BallAction, PlaceRobot, ScriptCommand, Timeline
 from mirosot_sim.physics import World
 from mirosot_sim.physics.snapshot import FloatArray, Snapshot
 from mirosot_sim.strategy.actions import Striker
@@ -439,6 +439,11 @@ class Match:
     def _script(self, c: ScriptCommand) -> None:
         if isinstance(c.action, BallAction):
             c.action.apply(self.world)
+            return
+        if isinstance(c.action, PlaceRobot):  # a placement, no order: the robot starts again
+            self.world.place_robot(c.target, c.action.x, c.action.y, c.action.heading_rad)
+            self.estimator.reset()
+            self.pilots[c.target].reset()
             return
         command = c.action.command(self.config.planner.vmax_mps)
         problem = None if command is None else command_problem(command, self._limits)

@@ -45,6 +45,7 @@ from mirosot_sim.match.script import (
     ROBOT_ACTIONS,
     Kick,
     Place,
+    PlaceRobot,
     RobotAction,
     ScriptCommand,
 )
@@ -345,7 +346,10 @@ class _Checks:
                 f"{key}.t",
             )
         action = command.action
-        if isinstance(action, RobotAction):
+        if isinstance(action, PlaceRobot):
+            start = StartState(action.x, action.y, action.heading_rad)
+            self.robot(command.target, start, entry, key)
+        elif isinstance(action, RobotAction):
             cmd = action.command(self.config.planner.vmax_mps)
             problem = None if cmd is None else command_problem(cmd, self.limits)
             if problem is not None:

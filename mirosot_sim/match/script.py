@@ -153,6 +153,20 @@ class Release(RobotAction):
 
 
 @dataclass(frozen=True, slots=True)
+class PlaceRobot(RobotAction):
+    """Put the robot at rest at (x, y) facing ``heading_rad``; its team (or its last script
+    command) keeps driving it from there. Not an order: ``command`` is never asked of it."""
+
+    NAME: ClassVar[str] = "place"
+    x: float
+    y: float
+    heading_rad: float = 0.0
+
+    def command(self, vmax_mps: float) -> None:
+        return None
+
+
+@dataclass(frozen=True, slots=True)
 class Kick(BallAction):
     """Set the ball's velocity where it is: ``vx``, ``vy`` or ``speed_mps`` along
     ``direction_rad``."""
@@ -196,7 +210,7 @@ class Place(BallAction):
 
 #: The commands of a scenario's script by name.
 ROBOT_ACTIONS: dict[str, type[RobotAction]] = {
-    c.NAME: c for c in (Wheels, GoTo, Plan, Waypoints, Hit, HoldPosition, Release)
+    c.NAME: c for c in (Wheels, GoTo, Plan, Waypoints, Hit, HoldPosition, Release, PlaceRobot)
 }
 BALL_ACTIONS: dict[str, type[BallAction]] = {c.NAME: c for c in (Kick, Place)}
 
@@ -223,6 +237,13 @@ class Timeline:
     def __init__(self, script: Sequence[ScriptCommand]) -> None:
         self.script = tuple(sorted(script, key=lambda c: c.t_s))
         self._next = 0
+
+    def add(self, command: ScriptCommand) -> None:
+        """Put a command on the timeline (after the others of its time): it is handed out at
+        its time, or at the next ``due`` when that time has passed."""
+        rest = [*self.script[self._next :], command]
+        rest.sort(key=lambda c: c.t_s)  # stable: same-time commands keep their order
+        self.script = (*self.script[: self._next], *rest)
 
     def due(self, t_s: float) -> list[ScriptCommand]:
         """Commands whose time has come (t <= t_s + half a microsecond)."""

@@ -35,6 +35,7 @@ from mirosot_sim.errors import InputError
 from mirosot_sim.match.clock import TIME_TOLERANCE_S
 from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.render import backend
+from mirosot_sim.render.captions import BANNER_KINDS, banner, caption
 from mirosot_sim.render.options import RenderOptions, parse_overlays, parse_size
 from mirosot_sim.render.renderer import Hud, Renderer, team_colours
 from mirosot_sim.render.sinks import CODECS, FrameSink, Mp4Sink, PngSink
@@ -53,6 +54,9 @@ piece of the trail (twice the default robots' top speed: only a placement moves 
 PLACING_EVENTS = frozenset(
     {"kickoff", "goal", "free_ball", "goal_kick", "penalty", "half_time", "full_time"}
 )
+HOLD_S = 2.0
+"""Seconds of video a goal, half-time or full-time card is held before play goes on (frames
+added to the video; the match's clock is not changed)."""
 
 
 class Progress:
@@ -80,19 +84,9 @@ class Progress:
 
 
 def describe_event(event: Any) -> str:
-    """``"penalty away: defenders_in_goal_area"``: an Event for the heads-up strip (its kind,
-    team and reason; the half for a half time)."""
-    kind = str(getattr(event.kind, "value", event.kind))
-    text = {"kickoff": "kick-off", "goal": "GOAL"}.get(kind, kind.replace("_", " "))
-    team = getattr(event, "team", None)
-    if team:
-        text += f" {team}"
-    detail = getattr(event, "detail", None) or {}
-    if detail.get("reason"):
-        text += f": {detail['reason']}"
-    elif kind == "half_time":
-        text += ": ends change"
-    return text
+    """``"penalty to AWAY: two or more home defenders in the goal area"``: one Event in words
+    (:func:`~mirosot_sim.render.captions.caption`; a kick-off alone reads as the start)."""
+    return caption([event], 0)
 
 
 def colour_names(match: Any) -> dict[str, str]:
@@ -119,10 +113,11 @@ def hud_of(match: Any, snapshot: Snapshot) -> Hud:
     half_t = snapshot.t_s - float(start) if isinstance(start, (int, float)) else None
     events = getattr(match, "events", None) or ()
     note = None
-    for e in reversed(events):
+    for i in range(len(events) - 1, -1, -1):
+        e = events[i]
         if str(getattr(e.kind, "value", e.kind)) in PLACING_EVENTS:
             if snapshot.t_s - e.t_s <= NOTE_S:
-                note = describe_event(e)
+                note = caption(events, i)
             break
     return Hud(
         score=score,
@@ -153,6 +148,7 @@ class Recorder:
         encoder: dict[str, Any] | None = None,
         progress: TextIO | None = None,
         verbose: bool = False,
+        hold_s: float = HOLD_S,
     ) -> None:
         if fps <= 0:
             raise ValueError(f"fps must be > 0, got {fps}")
@@ -173,6 +169,10 @@ class Recorder:
         self._piece = 0
         self._events_seen = 0
         self._progress: Progress | None = None
+        self.hold_frames = max(0, round(hold_s * self.fps))
+        self.held_frames = 0  # frames added for the cards
+        self._previous: Snapshot | None = None
+        self._cards_seen = 0
 
     # --- Observer ---------------------------------------------------------------------------
     def on_start(self, match: Any) -> None:
@@ -253,17 +253,43 @@ class Recorder:
         if self.closed:
             return
         t = snapshot.t_s
+        self._hold_cards(match, snapshot)
         self._add_to_trail(match, snapshot)
         while self._trail and self._trail[0][0] < t - self.options.trail_s - TIME_TOLERANCE_S:
             self._trail.popleft()
         while self._next_k / self.fps <= t + TIME_TOLERANCE_S:
             surface = self._draw(match, snapshot)
-            for sink in self.sinks:
-                sink.write(surface, self._next_k)
+            self._write(surface)
             self._next_k += 1
-            self.frames_written += 1
         if self._progress is not None:
             self._progress.update(t)
+        self._previous = snapshot
+
+    def _write(self, surface: Any) -> None:
+        for sink in self.sinks:
+            sink.write(surface, self.frames_written)
+        self.frames_written += 1
+
+    def _hold_cards(self, match: Any, snapshot: Snapshot) -> None:
+        """A goal, half time or full time since the last tick: its card over the picture before
+        the referee placed the robots (the last one, for full time), held ``hold_frames``."""
+        events = getattr(match, "events", None) or ()
+        new = events[self._cards_seen :]
+        self._cards_seen = len(events)
+        if not self.hold_frames or self.renderer is None:
+            return
+        for e in new:
+            kind = str(getattr(e.kind, "value", e.kind))
+            if kind not in BANNER_KINDS:
+                continue
+            shown = snapshot if kind == "full_time" or self._previous is None else self._previous
+            hud = hud_of(match, snapshot)
+            card = banner(e, hud.score, hud.colour_names)
+            surface = self._draw(match, shown, card, hud)
+            for _ in range(self.hold_frames):
+                self._write(surface)
+            self.held_frames += self.hold_frames
+            self._drawn_t = None
 
     def _add_to_trail(self, match: Any, snapshot: Snapshot) -> None:
         """Append the ball's position; a restart since the last sample or a jump starts a new
@@ -289,10 +315,16 @@ class Recorder:
             pieces.setdefault(k, []).append((x, y))
         return [np.array(p) for p in pieces.values() if len(p) >= 2]
 
-    def _draw(self, match: Any, snapshot: Snapshot) -> Any:
+    def _draw(
+        self,
+        match: Any,
+        snapshot: Snapshot,
+        card: tuple[str, str] | None = None,
+        hud: Hud | None = None,
+    ) -> Any:
         renderer = self.renderer
         assert renderer is not None
-        if self._drawn_t == snapshot.t_s:  # fps above the camera rate: the same picture again
+        if card is None and self._drawn_t == snapshot.t_s:  # fps above the camera rate
             return renderer.surface
         opt = self.options
         overlays: list[Any] = []
@@ -300,7 +332,7 @@ class Recorder:
         if callable(source) and any(opt.shows(o) for o in PATH_OVERLAYS):
             overlays = list(source())
         trail = self.trail_pieces() if opt.shows("trail") else None
-        hud = hud_of(match, snapshot)
+        hud = hud or hud_of(match, snapshot)
         home_side = hud.home_side
         surface = renderer.draw(
             snapshot,
@@ -308,6 +340,7 @@ class Recorder:
             trail=trail,
             hud=hud if opt.shows("hud") else None,
             home_side=home_side,
+            banner=card,
         )
         self._drawn_t = snapshot.t_s
         return surface

@@ -24,13 +24,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from mirosot_sim.config.schema import Config
+from mirosot_sim.config.schema import Config, FieldConfig
 from mirosot_sim.field import Field
 from mirosot_sim.match.overlays import PathOverlay
 from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.render import backend, style
-from mirosot_sim.render.options import RenderOptions
-from mirosot_sim.render.view import FieldView
+from mirosot_sim.render.options import DEFAULT_WIDTH_PX, RenderOptions
+from mirosot_sim.render.view import FieldView, px_per_m_for_width
 from mirosot_sim.teams import AWAY, HOME, team_of
 
 FloatArray = npt.NDArray[np.float64]
@@ -105,8 +105,23 @@ class Renderer:
         self.field = field
         self.options = options = options or RenderOptions()
         self.colours = dict(colours or style.TEAM)
-        hud_px = style.HUD_PX if options.shows("hud") else 0
-        legend_px = style.LEGEND_PX if options.legend else 0
+        #: How much bigger than at the default 800 px width text and lines are drawn.
+        self.ui_scale = k = ui_scale(field.config, options)
+        hud_px = px(style.HUD_PX, k) if options.shows("hud") else 0
+        legend_px = px(style.LEGEND_PX, k) if options.legend else 0
+        self.widths = {
+            name: px(getattr(style, name), k)
+            for name in (
+                "LINE_PX",
+                "PATH_PX",
+                "POLYGON_PX",
+                "POLYGON_VERTEX_PX",
+                "MARGIN_PX",
+                "TRAIL_PX",
+                "HEADING_PX",
+                "LEGEND_SWATCH_PX",
+            )
+        }
         if options.size is not None:
             self.view = FieldView.fit(field.config, *options.size, hud_px, legend_px)
         else:
@@ -116,12 +131,14 @@ class Renderer:
         self.ball_radius_m = ball_radius_m
         self.surface = pg.Surface(self.view.size, 0, 32)
         self._backgrounds: dict[int, Surface] = {}
-        self._hud_font = pg.font.Font(None, style.HUD_FONT_PX)
-        self._label_font = pg.font.Font(None, style.LABEL_FONT_PX)
-        self._legend_font = pg.font.Font(None, style.LEGEND_FONT_PX)
+        self._hud_font = pg.font.Font(None, px(style.HUD_FONT_PX, k))
+        self._label_font = pg.font.Font(None, px(style.LABEL_FONT_PX, k))
+        self._legend_font = pg.font.Font(None, px(style.LEGEND_FONT_PX, k))
+        self._banner_font = pg.font.Font(None, px(style.BANNER_FONT_PX, k))
         self._text: dict[tuple[str, str], Surface] = {}
         #: Where the last heads-up strip put its pieces (pygame Rects by name), for tests.
         self.hud_spans: dict[str, Any] = {}
+        self.banner_rect: Any = None
         # robot and ball outlines in their own frame (m), already moved FILL_INSET_PX inwards
         inset = FILL_INSET_PX / self.view.px_per_m
         h = robot_size_m / 2.0 - inset
@@ -166,12 +183,14 @@ class Renderer:
         trail: npt.ArrayLike | Sequence[npt.ArrayLike] | None = None,
         hud: Hud | None = None,
         home_side: int | None = None,
+        banner: tuple[str, str] | None = None,
     ) -> Surface:
         """Draw one frame on ``self.surface`` (reused: copy it to keep it) and return it.
 
         ``trail``: an (N, 2) array of ball positions (m), or a sequence of them (pieces of the
         trail, drawn unjoined); ``home_side``: the end home defends (default the HUD's, else -1),
-        which colours the goals."""
+        which colours the goals; ``banner``: a card (title, line) over the middle of the field
+        (a goal, half time, full time)."""
         pg, surf, opt = self.pg, self.surface, self.options
         side = home_side if home_side is not None else hud.home_side if hud is not None else -1
         surf.blit(self._background(side), (0, 0))
@@ -179,7 +198,7 @@ class Renderer:
             for piece in _pieces(trail):
                 pts = self._px(piece)
                 if len(pts) >= 2:
-                    pg.draw.lines(surf, style.TRAIL, False, pts, style.TRAIL_PX)
+                    pg.draw.lines(surf, style.TRAIL, False, pts, self.widths["TRAIL_PX"])
         for ov in overlays:
             self._draw_overlay(surf, ov)
         self._draw_robots(surf, snapshot)
@@ -188,7 +207,25 @@ class Renderer:
         pg.draw.aalines(surf, style.BALL, True, self._subpx(ball))
         if hud is not None and opt.shows("hud"):
             self._draw_hud(surf, hud)
+        if banner is not None:
+            self._draw_banner(surf, *banner)
         return surf
+
+    def _draw_banner(self, surf: Surface, title: str, line: str) -> None:
+        """A dark card in the middle of the field: the title large, the line below it."""
+        pg = self.pg
+        big = self._banner_font.render(title, True, style.BANNER_TEXT)
+        small = self._hud_text(line)
+        pad = px(12, self.ui_scale)
+        w = max(big.get_width(), small.get_width()) + 2 * pad
+        h = big.get_height() + small.get_height() + 3 * pad
+        cu, cv = (round(c) for c in self.view.to_px((0.0, 0.0)))
+        card = pg.Surface((w, h), pg.SRCALPHA)
+        card.fill((*style.BANNER_BACKGROUND, style.BANNER_ALPHA))
+        surf.blit(card, (cu - w // 2, cv - h // 2))
+        surf.blit(big, big.get_rect(midtop=(cu, cv - h // 2 + pad)))
+        surf.blit(small, small.get_rect(midbottom=(cu, cv + h // 2 - pad)))
+        self.banner_rect = pg.Rect(cu - w // 2, cv - h // 2, w, h)
 
     def rgb(self, surface: Surface | None = None) -> npt.NDArray[np.uint8]:
         """The frame as an (height, width, 3) uint8 RGB array (a copy)."""
@@ -250,7 +287,7 @@ class Renderer:
             x0, x1 = sorted((side * hl, side * (hl + d + wt)))
             surf.fill(style.WALL, self._rect(x0, -gw - wt, x1, gw + wt))
         self._polygon(surf, style.FIELD, f.boundary)
-        lw = style.LINE_PX
+        lw = self.widths["LINE_PX"]
         pg.draw.line(surf, style.LINE, *self._px([(0.0, -hw), (0.0, hw)]), lw)
         centre = self._px((0.0, 0.0))[0]
         pg.draw.circle(surf, style.LINE, centre, self.view.length_px(c.centre_circle_radius_m), lw)
@@ -281,10 +318,10 @@ class Renderer:
     def _draw_legend(self, surf: Surface) -> None:
         pg, top, h = self.pg, self.view.height - self.view.legend_px, self.view.legend_px
         surf.fill(style.LEGEND_BACKGROUND, pg.Rect(0, top, self.view.width, h))
-        u, mid = style.HUD_PX // 3, top + h // 2
-        sw = style.LEGEND_SWATCH_PX
+        u, mid = self.view.hud_px // 3 or style.HUD_PX // 3, top + h // 2
+        sw = self.widths["LEGEND_SWATCH_PX"]
         for name, colour in self.legend_entries():
-            pg.draw.line(surf, colour, (u, mid), (u + sw, mid), 3)
+            pg.draw.line(surf, colour, (u, mid), (u + sw, mid), px(3, self.ui_scale))
             text = self._legend_font.render(name, True, style.LEGEND_TEXT)
             surf.blit(text, text.get_rect(midleft=(u + sw + 4, mid)))
             u += sw + 4 + text.get_width() + 12
@@ -294,20 +331,22 @@ class Renderer:
         if opt.shows("margins"):
             for x, y, r in ov.margins:
                 radius = max(1.0, self.view.length_px(r))
-                pg.draw.circle(surf, style.MARGIN, self._px((x, y))[0], radius, style.MARGIN_PX)
+                pg.draw.circle(
+                    surf, style.MARGIN, self._px((x, y))[0], radius, self.widths["MARGIN_PX"]
+                )
         if opt.shows("polygons"):
             colour = style.DEVIATED_POLYGON if ov.margins else style.POLYGON
             for poly in ov.polygons:
                 pts = self._px(poly)
                 if len(pts) >= 2:
-                    pg.draw.lines(surf, colour, False, pts, style.POLYGON_PX)
+                    pg.draw.lines(surf, colour, False, pts, self.widths["POLYGON_PX"])
                 for p in pts:
-                    pg.draw.circle(surf, colour, p, style.POLYGON_VERTEX_PX)
+                    pg.draw.circle(surf, colour, p, self.widths["POLYGON_VERTEX_PX"])
         if opt.shows("paths"):
             pts = self._px(ov.path)
             if len(pts) >= 2:
                 colour = style.PATH[team_of(ov.robot_id)]
-                pg.draw.lines(surf, colour, False, pts, style.PATH_PX)
+                pg.draw.lines(surf, colour, False, pts, self.widths["PATH_PX"])
 
     def label_radius_px(self) -> float:
         """Radius (px) of the circle round the robot's centre that holds any id label."""
@@ -319,7 +358,7 @@ class Renderer:
         """Where the heading line starts ahead of the centre (m): clear of the id label."""
         start = style.HEADING_FROM * self.robot_size_m
         if self.options.shows("ids"):
-            clear = self.label_radius_px() + style.LABEL_GAP_PX + style.HEADING_PX / 2.0
+            clear = self.label_radius_px() + style.LABEL_GAP_PX + self.widths["HEADING_PX"] / 2.0
             start = max(start, clear / self.view.px_per_m)
         return start
 
@@ -353,7 +392,7 @@ class Renderer:
             pg.draw.aalines(surf, colour, True, outline[i])
             pg.draw.polygon(surf, style.ROBOT_FRONT, px[8:12])
             if draw_heading:
-                pg.draw.line(surf, style.ROBOT_FRONT, px[12], px[13], style.HEADING_PX)
+                pg.draw.line(surf, style.ROBOT_FRONT, px[12], px[13], self.widths["HEADING_PX"])
             if show_ids:
                 label = self._label(team, rid[len(team) :] or rid)
                 surf.blit(label, label.get_rect(center=px[14]))
@@ -381,7 +420,7 @@ class Renderer:
 
     def _draw_hud(self, surf: Surface, hud: Hud) -> None:
         mid_v = self.view.hud_px // 2
-        pad = style.HUD_PX // 3
+        pad = self.view.hud_px // 3
         u = pad
         spans: dict[str, Any] = {}
         for name, text, colour in (
@@ -402,6 +441,22 @@ class Renderer:
             spans["note"] = rect = img.get_rect(midright=(self.view.width - pad, mid_v))
             surf.blit(img, rect)
         self.hud_spans = spans
+
+
+def px(size: float, k: float) -> int:
+    """A size in pixels at the default frame width, at ``k`` times that."""
+    return max(1, round(size * k))
+
+
+def ui_scale(config: FieldConfig, options: RenderOptions) -> float:
+    """How much bigger than at the default width (800 px) text and lines are drawn: the frame's
+    scale over the default one, in quarter steps, never below 1."""
+    base = px_per_m_for_width(config, DEFAULT_WIDTH_PX)
+    if options.size is not None:
+        ppm = FieldView.fit(config, *options.size, style.HUD_PX, style.LEGEND_PX).px_per_m
+    else:
+        ppm = options.scale(config)
+    return max(1.0, round(4.0 * ppm / base) / 4.0)
 
 
 def _pieces(trail: Any) -> list[FloatArray]:

@@ -77,3 +77,9 @@ LEGEND_FONT_PX = 15
 LEGEND_SWATCH_PX = 14
 LABEL_FONT_PX = 16
 """Font size of the robot id drawn on each robot."""
+BANNER_FONT_PX = 64
+"""Title size of a goal, half-time or full-time card."""
+BANNER_TEXT: RGB = (255, 220, 90)
+BANNER_BACKGROUND: RGB = (0, 0, 0)
+BANNER_ALPHA = 190
+"""Opacity (0-255) of the card behind a banner."""

@@ -151,7 +151,8 @@ def test_the_restart_and_its_reason_show_for_a_few_seconds(
     fake_match.events = [
         Event(1.0, EventKind.PENALTY, "away", {"reason": "defenders_in_goal_area", "side": -1})
     ]
-    assert hud_of(fake_match, make_snapshot(t=1.5)).note == "penalty away: defenders_in_goal_area"
+    note = hud_of(fake_match, make_snapshot(t=1.5)).note
+    assert note == "penalty to AWAY: two or more home defenders in the goal area"
     assert hud_of(fake_match, make_snapshot(t=1.0 + NOTE_S + 0.1)).note is None
     assert 2.0 <= NOTE_S <= 6.0
 

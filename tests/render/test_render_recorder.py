@@ -145,13 +145,15 @@ def test_hud_reads_score_half_and_last_event(fake_match: Any) -> None:
         Event(161.25, EventKind.GOAL_KICK, "away"),
     ]
     hud = hud_of(fake_match, make_snapshot(t=163.5))
-    assert hud.lines() == ("HOME (red) 2 - 1 AWAY (blue)", "2nd half 02:43", "goal kick away")
+    assert hud.lines() == ("HOME (red) 2 - 1 AWAY (blue)", "2nd half 02:43", "goal kick AWAY")
     later = hud_of(fake_match, make_snapshot(t=170.5))  # more than NOTE_S after the restart
     assert later.lines()[2] == ""
-    assert describe_event(Event(3.0, EventKind.FREE_BALL)) == "free ball"
+    assert (
+        describe_event(Event(3.0, EventKind.FREE_BALL)) == "free ball: the ball stuck (stalemate)"
+    )
     penalty = Event(9.0, EventKind.PENALTY, "away", {"reason": "defenders_in_goal_area"})
-    assert describe_event(penalty) == "penalty away: defenders_in_goal_area"
-    assert describe_event(Event(300.0, EventKind.HALF_TIME)) == "half time: ends change"
+    assert describe_event(penalty) == "penalty to AWAY: two or more home defenders in the goal area"
+    assert describe_event(Event(300.0, EventKind.HALF_TIME)) == "half time: the teams change ends"
     hud = hud_of(object(), make_snapshot(t=61.0))  # a match without referee or events
     assert hud.lines() == ("HOME (red) 0 - 0 AWAY (blue)", "1st half 01:01", "")
     assert hud.home_side == -1
