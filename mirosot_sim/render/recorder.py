@@ -22,6 +22,7 @@ drive it themselves.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from collections import deque
@@ -278,12 +279,13 @@ class Recorder:
         self._cards_seen = len(events)
         if not self.hold_frames or self.renderer is None:
             return
-        for e in new:
+        first = len(events) - len(new)
+        for i, e in enumerate(new, first):
             kind = str(getattr(e.kind, "value", e.kind))
             if kind not in BANNER_KINDS:
                 continue
             shown = snapshot if kind == "full_time" or self._previous is None else self._previous
-            hud = hud_of(match, snapshot)
+            hud = dataclasses.replace(hud_of(match, snapshot), note=caption(events, i))
             card = banner(e, hud.score, hud.colour_names)
             surface = self._draw(match, shown, card, hud)
             for _ in range(self.hold_frames):

@@ -44,8 +44,9 @@ MAX_CATCH_UP_S = 0.25
 """Wall time the loop may spend playing due ticks before it draws (then it falls behind)."""
 SPEEDS = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
 KEYS_HELP = (
-    "space pause  \u2192 tick  shift+\u2192 1 s  +/- speed  o overlays  h HUD  "
-    "r restart  n next seed  s PNG  Esc quit  click: robot  drag (paused): place"
+    "space pause | right: a tick, shift+right: 1 s | +/- speed | o overlays | h HUD | "
+    "r restart | n next seed | s PNG | Esc quit | click a robot: its plan | "
+    "drag the ball or a robot (paused): place it"
 )
 OVERLAY_CYCLE: tuple[frozenset[str], ...] = (
     frozenset(OVERLAYS),
@@ -172,12 +173,13 @@ class Window:
         self.paused = paused
         self.stay = stay
         self.clock = clock
-        self.help_px = px(20, self.renderer.ui_scale)
+        self.font = pg.font.Font(None, px(18, self.renderer.ui_scale))
         w, h = self.renderer.size
+        self.help_lines = _wrap(self.font, KEYS_HELP, w - 12)
+        self.help_px = (len(self.help_lines) + 1) * self.font.get_linesize() + 4
         pg.display.init()
         self.screen = pg.display.set_mode((w, h + self.help_px))
         pg.display.set_caption(title)
-        self.font = pg.font.Font(None, px(18, self.renderer.ui_scale))
         self.trail = Trail(self.options.trail_s, 3.0 / source.rate_hz)
         self.card: Card | None = None
         self.selected: str | None = None
@@ -330,7 +332,7 @@ class Window:
         self.options = replace(self.options, overlays=overlays)
         size = self.renderer.size
         self.renderer = self.source.renderer(self.options)
-        if self.renderer.size != size:
+        if self.renderer.size != size:  # the HUD strip came or went
             self.screen = self.pg.display.set_mode(
                 (self.renderer.size[0], self.renderer.size[1] + self.help_px)
             )
@@ -404,10 +406,12 @@ class Window:
     def _draw_help(self) -> None:
         pg, w, h = self.pg, *self.renderer.size
         self.screen.fill(style.LEGEND_BACKGROUND, pg.Rect(0, h, w, self.help_px))
-        state = "paused" if self.paused else f"x{self.speed:g}"
-        text = f"{state}  t {self.source.t_s:7.2f} s   {KEYS_HELP}"
-        img = self.font.render(text, True, style.LEGEND_TEXT)
-        self.screen.blit(img, img.get_rect(midleft=(6, h + self.help_px // 2)))
+        state = "paused" if self.paused else f"playing x{self.speed:g}"
+        lines = [f"{state}   t = {self.source.t_s:.2f} s", *self.help_lines]
+        step = self.font.get_linesize()
+        for i, text in enumerate(lines):
+            colour = style.HUD_NOTE if i == 0 else style.LEGEND_TEXT
+            self.screen.blit(self.font.render(text, True, colour), (6, h + 2 + i * step))
 
     def _draw_info(self, snap: Snapshot, overlays: list[PathOverlay]) -> None:
         pg, r = self.pg, self.renderer
@@ -460,6 +464,17 @@ class Window:
             "speed": self.speed,
             "frames_drawn": self.frames_drawn,
         }
+
+
+def _wrap(font: Any, text: str, width: int) -> list[str]:
+    """``text`` in lines at most ``width`` pixels wide in ``font``, broken at ``|``."""
+    lines: list[str] = []
+    for part in (p.strip() for p in text.split("|")):
+        if lines and font.size(lines[-1] + " | " + part)[0] <= width:
+            lines[-1] += " | " + part
+        else:
+            lines.append(part)
+    return lines
 
 
 def _moved(snap: Snapshot, target: str, x: float, y: float) -> Snapshot:
