@@ -3,6 +3,7 @@ it is written atomically and fast, and a real browser draws its charts where the
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -318,3 +319,21 @@ def test_a_browser_draws_the_charts_where_the_page_puts_them(tmp_path: Path) -> 
     assert seen[BASE_COLOUR] >= 10 and seen[CURRENT_COLOUR] >= 10, seen
     # and the page around the charts is white: the dots are not everywhere
     assert pixels.getpixel((WINDOW[0] - 5, WINDOW[1] // 2)) == (255, 255, 255)
+
+
+def test_replays_of_writes_html_replays_and_links_them(tmp_path: Path) -> None:
+    from mirosot_sim.batch.report import record_videos
+
+    recs = [record("defend", 4, 0, 0, True)]
+    links = record_videos(recs, tmp_path / "report.html", "all", duration_s=0.5, replays=True)
+    assert links == {("defend", 4): "replays/defend-seed4.html"}
+    page = tmp_path / "replays" / "defend-seed4.html"
+    from mirosot_sim.render.recording import load
+
+    assert load(page).ticks == 31  # 0.5 s at 60 Hz, ticks 0..30
+    data, _, _ = report_data()
+    both = {("hold", 3): ["videos/a.mp4", "replays/a.html"]}
+    html = render_report(dataclasses.replace(data, videos=both))
+    assert (
+        '<a href="replays/a.html">replay</a>' in html and '<a href="videos/a.mp4">MP4</a>' in html
+    )

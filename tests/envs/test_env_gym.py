@@ -76,7 +76,7 @@ def test_rgb_array_frames_and_render_fps() -> None:
 def test_human_mode_needs_a_display(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    with pytest.raises(ValueError, match="display"):
+    with pytest.raises(ValueError, match="no display: use --video or --replay"):
         MiroSotEnv(render_mode="human")
 
 

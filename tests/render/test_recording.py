@@ -168,3 +168,61 @@ def test_the_video_holds_the_goal_card_for_2_s(tmp_path: Path) -> None:
     assert card[inside].mean() < 0.75 * before[inside].mean()  # the dark card
     assert np.array_equal(card, to_rgb(pg.image.load(str(files[first_card + 59]))))  # held
     assert not np.array_equal(card[inside], after[inside])  # and play goes on
+
+
+def test_a_recording_renders_to_a_video_without_the_match(tmp_path: Path) -> None:
+    pytest.importorskip("pygame")
+    av = pytest.importorskip("av")
+    from mirosot_sim.cli import main
+
+    page = tmp_path / "goal.html"
+    scenario = tmp_path / "goal.yaml"
+    scenario.write_text(GOAL_SCENARIO, encoding="utf-8")
+    assert main(["run", str(scenario), "--replay", str(page), "--json"]) in (0, 1)
+    video = tmp_path / "again.mp4"
+    assert main(["replay", str(page), "--video", str(video), "--fps", "30"]) == 0
+    with av.open(str(video)) as c:
+        frames = sum(1 for _ in c.decode(video=0))
+    assert frames == math.floor(1.5 * 30) + 1 + 60  # as the match's own video: the card held
+    assert main(["replay", str(tmp_path / "goal.yaml")]) == 2  # not a recording: one line
+
+
+def test_placements_made_by_hand_replay_as_script_lines(tmp_path: Path) -> None:
+    from mirosot_sim.render.sources import LiveSource
+
+    scenario = load_scenario(KICKOFF)
+    source = LiveSource(lambda seed: Match(scenario, seed=seed, duration_s=1.5))
+    for _ in range(30):
+        source.step()
+    lines = [
+        source.place("ball", 0.2, -0.1, 0.0),
+        source.place("home2", -0.3, 0.2, math.radians(30.0)),
+    ]
+    assert all(line is not None for line in lines)
+    kinds = [e.kind for e in source.match.events]
+    assert kinds.count(EventKind.REPLACEMENT) == 2
+    while not source.done:
+        source.step()
+    by_hand = source.match.result()
+    text = (
+        KICKOFF.read_text(encoding="utf-8")
+        + "script:\n"
+        + "\n".join(str(line) for line in lines)
+    )
+    replayed_path = tmp_path / "again.yaml"
+    replayed_path.write_text(text, encoding="utf-8")
+    again = Match(load_scenario(replayed_path), duration_s=1.5).run()
+    assert again.digest == by_hand.digest
+    untouched = Match(scenario, duration_s=1.5).run()
+    assert untouched.digest != by_hand.digest
+
+
+def test_a_robot_placed_outside_the_walls_is_a_scenario_error(tmp_path: Path) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(
+        KICKOFF.read_text(encoding="utf-8")
+        + "script:\n  - {t: 1, robot: home1, command: place, x: 0.9, y: 0.0}\n",
+        encoding="utf-8",
+    )
+    with pytest.raises(InputError, match="outside the walls"):
+        load_scenario(path)
