@@ -205,9 +205,7 @@ def test_placements_made_by_hand_replay_as_script_lines(tmp_path: Path) -> None:
         source.step()
     by_hand = source.match.result()
     text = (
-        KICKOFF.read_text(encoding="utf-8")
-        + "script:\n"
-        + "\n".join(str(line) for line in lines)
+        KICKOFF.read_text(encoding="utf-8") + "script:\n" + "\n".join(str(line) for line in lines)
     )
     replayed_path = tmp_path / "again.yaml"
     replayed_path.write_text(text, encoding="utf-8")
