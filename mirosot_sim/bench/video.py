@@ -191,7 +191,9 @@ def bench_match(args: argparse.Namespace, directory: Path) -> dict[str, Any]:
         "recording_real_time_factor": round(recorded.real_time_factor, 2),
         "recorder_ms_per_frame": round(1e3 * timed.wall_s / max(frames, 1), 3),
         "frames": frames,
-        "expected_frames": math.floor(recorded.sim_time_s * args.fps + 1e-6) + 1,
+        "expected_frames": math.floor(recorded.sim_time_s * args.fps + 1e-6)
+        + 1
+        + recorder.held_frames,
         "size": [width, height],
         "file_bytes": video.stat().st_size if video.exists() else 0,
         "digest_unchanged": bare.digest == recorded.digest,

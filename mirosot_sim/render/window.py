@@ -189,6 +189,7 @@ class Window:
         self.frames_drawn = 0
         self.played_s = 0.0  # simulated seconds played while not paused
         self.playing_wall_s = 0.0  # wall seconds spent playing (not paused, no card)
+        self.max_lag_s = 0.0  # the most the match fell behind its due time while playing
         self._anchor: tuple[float, float] | None = None  # (wall, sim t) where play resumed
         self._wall_mark: float | None = None  # wall time of the last pass while playing
         self._press_at: tuple[float, float] = (0.0, 0.0)
@@ -242,6 +243,8 @@ class Window:
                 self._anchor = (self.clock(), self.source.t_s)
                 break
         self.played_s += self.source.t_s - start
+        if self.card is None and not self.source.done:
+            self.max_lag_s = max(self.max_lag_s, due - self.source.t_s - 1.0 / self.source.rate_hz)
         if self.card is not None:
             self._wall_mark = None
 
@@ -463,6 +466,7 @@ class Window:
             "pace": round(self.played_s / wall, 3) if wall > 0 else 0.0,
             "speed": self.speed,
             "frames_drawn": self.frames_drawn,
+            "max_lag_s": round(self.max_lag_s, 3),
         }
 
 
