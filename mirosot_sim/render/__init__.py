@@ -1,10 +1,12 @@
-"""Headless rendering of matches: pygame-ce drawing on an offscreen Surface, frame sinks (an
-H.264 MP4 through PyAV, numbered PNGs) and the recording observer of ``mirosot-sim run --video``.
+"""Rendering of matches: pygame-ce drawing on an offscreen Surface, frame sinks (an H.264 MP4
+through PyAV, numbered PNGs) and the recording observer of ``mirosot-sim run --video``; the
+recordings and HTML replays of ``run --replay`` (:mod:`.recording`, :mod:`.replay_page`); the
+live window of ``watch`` and ``replay`` (:mod:`.window`, :mod:`.sources`).
 
 Needs the ``render`` extra (``pip install 'mirosot-sim[render]'``); pygame and av are imported
 lazily by :mod:`mirosot_sim.render.backend` on first use, so importing this package needs
-neither. No window is opened and no display is needed: without a display the SDL video driver
-is set to ``dummy``.
+neither. Only the live window opens a window and needs a display; everything else draws
+offscreen (without a display the SDL video driver is set to ``dummy``).
 
 Units: the field frame in metres (origin at the centre spot, x to the right towards the goal at
 +x, y up on the screen), drawn at a configurable scale in pixels per metre

@@ -4,13 +4,16 @@ Frame clock: frame k shows simulated time k / fps (s). The match calls ``on_tick
 camera tick (60 Hz by default) with the snapshot at ``snapshot.t_s``; each call emits every frame
 that is due (k / fps <= t_s + ``TIME_TOLERANCE_S``), drawn from that latest snapshot, so a
 recording of T simulated seconds has floor(T * fps) + 1 frames (frame 0 is the t = 0 snapshot
-that ``on_start`` finds as ``match.snapshot``). When the camera rate is a multiple of fps, frame
-k shows exactly the snapshot at k / fps.
+that ``on_start`` finds as ``match.snapshot``), plus ``hold_frames`` (2 s of video) for each
+goal, half time and full time: their card over the picture before the referee placed the robots
+(the video holds frames; the match's clock is not changed). When the camera rate is a multiple
+of fps, frame k shows exactly the snapshot at k / fps until the first card.
 
 The recorder only reads the match (snapshots, ``match.overlays()`` when the match has it, the
 referee's score, half, half clock and ends, the events, the scenario's team colours); the match
 plays the same with or without it. The heads-up strip shows the latest restart (kick-off, goal,
-penalty, goal kick, free ball, half time) with its reason for ``NOTE_S`` seconds. The ball trail
+penalty, goal kick, free ball, half time) with its reason in words
+(:mod:`~mirosot_sim.render.captions`) for ``NOTE_S`` seconds. The ball trail
 is kept in pieces: a new piece starts where the referee placed the ball (a restart event) or where
 the ball moved further in one tick than ``TELEPORT_SPEED_MPS`` allows, so no line joins a goal
 to the centre spot. It always
