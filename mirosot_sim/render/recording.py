@@ -17,6 +17,7 @@ as the ticks at which they changed.
 from __future__ import annotations
 
 import base64
+import bisect
 import dataclasses
 import json
 import math
@@ -110,6 +111,9 @@ class Recording:
         default_factory=list
     )  # (robot index, points (K, 2), margins [[x, y, r], ...])
     spans: list[list[int]] = field(default_factory=list)  # [path index, first tick, last + 1]
+    _by_robot: dict[int, tuple[list[int], list[tuple[int, int]]]] | None = field(
+        default=None, repr=False, compare=False
+    )
 
     # --- reading ----------------------------------------------------------------------------
     @property
@@ -150,18 +154,27 @@ class Recording:
 
     def overlays(self, k: int) -> list[PathOverlay]:
         """The plans followed at tick ``k`` (paths and margins; no control polygons)."""
+        if self._by_robot is None:  # each robot's spans, in time order (one plan at a time)
+            self._by_robot = {}
+            for index, first, end in self.spans:
+                robot = self.paths[index][0]
+                self._by_robot.setdefault(robot, ([], []))
+                self._by_robot[robot][0].append(first)
+                self._by_robot[robot][1].append((end, index))
         out = []
-        for index, first, end in self.spans:
-            if first <= k < end:
-                robot, points, margins = self.paths[index]
-                out.append(
-                    PathOverlay(
-                        self.robot_ids[robot],
-                        points,
-                        (),
-                        tuple((float(x), float(y), float(r)) for x, y, r in margins),
-                    )
+        for robot, (firsts, rest) in self._by_robot.items():
+            i = bisect.bisect_right(firsts, k) - 1
+            if i < 0 or k >= rest[i][0]:
+                continue
+            _, points, margins = self.paths[rest[i][1]]
+            out.append(
+                PathOverlay(
+                    self.robot_ids[robot],
+                    points,
+                    (),
+                    tuple((float(x), float(y), float(r)) for x, y, r in margins),
                 )
+            )
         return out
 
     def hud(self, k: int, note_s: float) -> Hud:

@@ -84,6 +84,15 @@ def test_a_recording_keeps_every_tick_within_its_quantum(tmp_path: Path) -> None
     # the plans being followed, at the ticks they were followed
     k = next(i for i in range(back.ticks) if back.overlays(i))
     assert all(len(o.path) >= 2 for o in back.overlays(k))
+    for i in range(back.ticks):  # the per-robot index finds what a plain scan of the spans does
+        plain = sorted(
+            (back.robot_ids[back.paths[p][0]], p) for p, a, b in back.spans if a <= i < b
+        )
+        found = sorted(
+            (o.robot_id, next(p for p, _, _ in back.spans if back.paths[p][1] is o.path))
+            for o in back.overlays(i)
+        )
+        assert found == plain
     assert [e["kind"] for e in back.events] == [e.kind.value for e in match.events]
     assert back.events[0]["text"] == "kick-off HOME: start of the match"
 
