@@ -233,3 +233,39 @@ def test_a_robot_placed_outside_the_walls_is_a_scenario_error(tmp_path: Path) ->
     )
     with pytest.raises(InputError, match="outside the walls"):
         load_scenario(path)
+
+
+def test_half_time_and_full_time_cards_are_held_too(tmp_path: Path) -> None:
+    pytest.importorskip("pygame")
+    from mirosot_sim.render.recorder import Recorder
+
+    path = tmp_path / "halves.yaml"
+    path.write_text(
+        "name: halves\nfull_match: true\nconfig:\n  rules: {half_duration_s: 0.5}\n"
+        "teams: {home: idle, away: idle}\n",
+        encoding="utf-8",
+    )
+    recorder = Recorder(frames=tmp_path / "f", fps=10)
+    match = Match(load_scenario(path), observers=[recorder])
+    match.run()
+    kinds = [e.kind.value for e in match.events]
+    assert "half_time" in kinds and "full_time" in kinds
+    assert recorder.held_frames == 2 * 20  # two cards of 2 s at 10 fps
+    assert recorder.frames_written == math.floor(match.world.time_s * 10 + 1e-6) + 1 + 40
+
+
+def test_text_and_lines_grow_with_the_frame() -> None:
+    pytest.importorskip("pygame")
+    from mirosot_sim.config import default_config
+    from mirosot_sim.render import style
+    from mirosot_sim.render.options import RenderOptions
+    from mirosot_sim.render.renderer import Renderer
+
+    config = default_config()
+    small = Renderer.from_config(config, RenderOptions())
+    big = Renderer.from_config(config, RenderOptions(size=(1920, 1080)))
+    assert small.ui_scale == 1.0 and small.view.hud_px == style.HUD_PX
+    assert big.ui_scale == 1.75
+    assert big.view.hud_px >= 1.7 * style.HUD_PX
+    assert big.widths["LINE_PX"] > small.widths["LINE_PX"]
+    assert big.label_radius_px() > 1.5 * small.label_radius_px()
