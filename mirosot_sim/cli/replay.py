@@ -37,26 +37,16 @@ def run(args: argparse.Namespace) -> int:
     recording = load(args.file)
     if args.video or args.frames:
         return _to_video(args, recording)
-    from mirosot_sim.cli.watch import window_options
+    from mirosot_sim.cli.watch import play_in_window, window_options
     from mirosot_sim.render import backend
     from mirosot_sim.render.sources import RecordedSource
-    from mirosot_sim.render.window import Window, need_display
+    from mirosot_sim.render.window import need_display
 
     options = window_options(args)
     need_display()
     backend.pygame("replay")
-    window = Window(
-        RecordedSource(recording),
-        options,
-        speed=args.speed,
-        paused=args.paused,
-        stay=args.stay,
-        title=f"mirosot-sim replay {recording.meta['scenario']}",
-    )
-    try:
-        window.run()
-    finally:
-        window.close()
+    title = f"mirosot-sim replay {recording.meta['scenario']}"
+    play_in_window(RecordedSource(recording), options, args, title)
     return 0
 
 

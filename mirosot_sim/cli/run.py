@@ -41,9 +41,8 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def add_match_arguments(p: argparse.ArgumentParser) -> None:
-    """The options of a played match, shared by ``run`` and ``serve``: seed, duration, the
-    result as JSON, the trace and the video/frames outputs."""
+def add_play_arguments(p: argparse.ArgumentParser) -> None:
+    """Seed, duration and the result as JSON (``run``, ``serve`` and ``watch``)."""
     p.add_argument(
         "--seed",
         type=number("--seed", whole=True, lo=0),
@@ -56,6 +55,12 @@ def add_match_arguments(p: argparse.ArgumentParser) -> None:
         help="simulated seconds to play",
     )
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+
+
+def add_match_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of a played match, shared by ``run`` and ``serve``: seed, duration, the
+    result as JSON, the trace, the replay and the video/frames outputs."""
+    add_play_arguments(p)
     p.add_argument("--trace", metavar="FILE.csv", help="write t,id,x,y,theta,vx,vy,omega rows")
     p.add_argument(
         "--replay",

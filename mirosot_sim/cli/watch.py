@@ -17,6 +17,7 @@ import sys
 from typing import Any
 
 from mirosot_sim.cli.argtypes import number
+from mirosot_sim.cli.run import add_play_arguments
 from mirosot_sim.errors import InputError
 
 
@@ -30,18 +31,7 @@ def register(sub: Any) -> None:
         metavar="FILE",
         help="config override file(s), applied after the scenario's own",
     )
-    p.add_argument(
-        "--seed",
-        type=number("--seed", whole=True, lo=0),
-        help="match seed (default: the scenario's)",
-    )
-    p.add_argument(
-        "--duration",
-        type=number("--duration", lo=0.0, lo_open=True),
-        metavar="S",
-        help="simulated seconds to play",
-    )
-    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    add_play_arguments(p)
     add_window_arguments(p)
     p.set_defaults(func=run)
 
@@ -85,6 +75,21 @@ def window_options(args: argparse.Namespace) -> Any:
     )
 
 
+def play_in_window(source: Any, options: Any, args: argparse.Namespace, title: str) -> Any:
+    """Open the window on ``source`` with ``--speed``, ``--paused``, ``--stay``, play it until
+    it ends or the user quits, close it; returns the Window (its placements and pace)."""
+    from mirosot_sim.render.window import Window
+
+    window = Window(
+        source, options, speed=args.speed, paused=args.paused, stay=args.stay, title=title
+    )
+    try:
+        window.run()
+    finally:
+        window.close()
+    return window
+
+
 def run(args: argparse.Namespace) -> int:
     from mirosot_sim.cli.run import _print_summary, report_failure
     from mirosot_sim.match.loop import Match
@@ -102,7 +107,6 @@ def run(args: argparse.Namespace) -> int:
         return Match(scenario, seed=seed, duration_s=args.duration)
 
     from mirosot_sim.render.sources import LiveSource
-    from mirosot_sim.render.window import Window
 
     try:
         source = LiveSource(make, args.seed)
@@ -113,18 +117,7 @@ def run(args: argparse.Namespace) -> int:
     except StrategyError as exc:
         report_failure(str(exc), exc)
         return 1
-    window = Window(
-        source,
-        options,
-        speed=args.speed,
-        paused=args.paused,
-        stay=args.stay,
-        title=f"mirosot-sim watch {scenario.name}",
-    )
-    try:
-        window.run()
-    finally:
-        window.close()
+    window = play_in_window(source, options, args, f"mirosot-sim watch {scenario.name}")
     match = source.match
     result = match.result()
     if args.json:
