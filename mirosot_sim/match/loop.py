@@ -2,8 +2,8 @@
 
 Each camera tick (``Match.tick``):
 
-1. the script's commands due now (ball placements act on the world, robot commands override
-   the teams' commands from now on);
+1. the script's commands due now (ball and robot placements act on the world, robot commands
+   override the teams' commands from now on);
 2. each team decides from the estimate of the last snapshot, in its own frame (own goal at -x):
    its strategy, or for an external team the commands given to ``Match.step``; script commands
    override them robot by robot; the commands are turned into field-frame commands (a

@@ -318,7 +318,7 @@ class Renderer:
     def _draw_legend(self, surf: Surface) -> None:
         pg, top, h = self.pg, self.view.height - self.view.legend_px, self.view.legend_px
         surf.fill(style.LEGEND_BACKGROUND, pg.Rect(0, top, self.view.width, h))
-        u, mid = self.view.hud_px // 3 or style.HUD_PX // 3, top + h // 2
+        u, mid = px(style.HUD_PX // 3, self.ui_scale), top + h // 2
         sw = self.widths["LEGEND_SWATCH_PX"]
         for name, colour in self.legend_entries():
             pg.draw.line(surf, colour, (u, mid), (u + sw, mid), px(3, self.ui_scale))
