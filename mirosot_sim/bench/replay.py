@@ -85,8 +85,9 @@ def bench_write(args: argparse.Namespace, directory: Path) -> dict[str, Any]:
 def bench_window(args: argparse.Namespace) -> dict[str, Any]:
     from mirosot_sim.match.loop import Match
     from mirosot_sim.match.scenario import load_scenario
+    from mirosot_sim.render.backend import has_display
     from mirosot_sim.render.sources import LiveSource
-    from mirosot_sim.render.window import Window, has_display
+    from mirosot_sim.render.window import Window
 
     if not has_display():
         return {"error": "no display (run under xvfb-run or with DISPLAY set)"}

@@ -24,9 +24,14 @@ def missing_extra(package: str, key: str = "--video") -> InputError:
     )
 
 
+def has_display() -> bool:
+    """Whether a window can open here (an X or Wayland display is named)."""
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 def pygame(key: str = "--video") -> ModuleType:
     """The ``pygame`` module (pygame-ce), its font module initialised, headless."""
-    if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+    if not has_display():
         os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
     try:

@@ -9,8 +9,9 @@ result); its placements go on the match's timeline as script commands, so the pr
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 from mirosot_sim.config.schema import FieldConfig
@@ -31,20 +32,14 @@ PROFILE_SAMPLES = 40
 
 
 def _short(command: Any) -> str:
-    """A command in one short line: its kind and its numbers to the centimetre."""
-    name = type(command).__name__
+    """A command in one short line: its kind and its fields (numbers to the centimetre)."""
+    if not dataclasses.is_dataclass(command):
+        return type(command).__name__
     parts = []
-    for key, value in getattr(command, "__dict__", {}).items() or _slots(command):
-        if isinstance(value, float):
-            parts.append(f"{key}={value:.2f}")
-        elif isinstance(value, (int, str, type(None))):
-            parts.append(f"{key}={value}")
-    return f"{name}({', '.join(parts)})"
-
-
-def _slots(command: Any) -> list[tuple[str, Any]]:
-    names: Sequence[str] = getattr(command, "__slots__", ())
-    return [(n, getattr(command, n, None)) for n in names]
+    for f in dataclasses.fields(command):
+        value = getattr(command, f.name)
+        parts.append(f"{f.name}={value:.2f}" if isinstance(value, float) else f"{f.name}={value}")
+    return f"{type(command).__name__}({', '.join(parts)})"
 
 
 def script_line(target: str, x: float, y: float, theta: float, t_s: float) -> str:

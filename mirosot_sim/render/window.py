@@ -55,15 +55,9 @@ OVERLAY_CYCLE: tuple[frozenset[str], ...] = (
 )
 
 
-def has_display() -> bool:
-    import os
-
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def need_display(key: str = "watch") -> None:
+def need_display() -> None:
     """An :class:`InputError` (exit 2, one line) where no window can open."""
-    if not has_display():
+    if not backend.has_display():
         raise InputError(NO_DISPLAY, source="DISPLAY", key="")
 
 
