@@ -18,6 +18,11 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % TAU - math.pi
 
 
+def wrap_heading(angle: float) -> float:
+    """The angle in (-pi, pi] (the range the league's vision sends headings in)."""
+    return math.pi - (math.pi - angle) % TAU
+
+
 def angle_diff(a: float, b: float) -> float:
     """a - b wrapped to [-pi, pi)."""
     return wrap_angle(a - b)

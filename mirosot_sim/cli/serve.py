@@ -16,6 +16,7 @@ from typing import Any
 from mirosot_sim.cli.argtypes import number
 from mirosot_sim.cli.run import _print_summary, add_match_arguments, output_observers
 from mirosot_sim.errors import InputError
+from mirosot_sim.net.vision_models import EXACT, VISION_MODELS
 
 TEAMS = ("home", "away")
 DEFAULT_VISION = "224.0.0.1:10002"
@@ -100,7 +101,18 @@ def register(sub: Any) -> None:
         help="real-time pacing: X times real time (default 1)",
     )
     p.add_argument(
-        "--truth", action="store_true", help="send the exact state, not the camera's frame"
+        "--vision-model",
+        choices=VISION_MODELS,
+        default=EXACT,
+        help="what frames show: exact (FIRASim's, the default: every robot and the ball) or "
+        "camera (the config's noise, latency and dropouts, velocities estimated)",
+    )
+    p.add_argument(
+        "--truth",
+        dest="vision_model",
+        action="store_const",
+        const=EXACT,
+        help="the same as --vision-model exact (the default)",
     )
     p.add_argument(
         "--transition-s",

@@ -1,4 +1,5 @@
-"""Trace writer: one CSV row per camera tick per object, ``t,id,x,y,theta,vx,vy,omega`` (SI units).
+"""Trace writer: one CSV row per camera tick per object, ``t,id,x,y,theta,vx,vy,omega`` (SI units,
+``theta`` wrapped to (-pi, pi]).
 
 An observer: it reads snapshots and never changes the match. Rows are written as the match goes,
 so a match that ends early still leaves a complete trace up to that tick.
@@ -9,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
 
+from mirosot_sim.geometry import wrap_heading
 from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.teams import BALL_ID
 
@@ -39,6 +41,7 @@ class TraceWriter:
         for rid, (x, y, th), (vx, vy, w) in zip(
             snapshot.robot_ids, snapshot.robot_pose, snapshot.robot_velocity, strict=True
         ):
+            th = wrap_heading(th)
             rows.append(f"{t},{rid},{x:.6f},{y:.6f},{th:.6f},{vx:.6f},{vy:.6f},{w:.6f}\n")
         bx, by = snapshot.ball_position
         bvx, bvy = snapshot.ball_velocity

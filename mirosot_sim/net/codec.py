@@ -6,6 +6,12 @@ Incoming (:func:`decode_packet`, :func:`decode_placement`): bytes in, frozen val
 :class:`Rejected` naming the reason (one of :data:`REASONS`). Decoding checks what the bytes
 alone can tell: size, wire format, finite numbers. Whose robot a command is for is the
 server's business (it knows the teams).
+
+Units at the edge, as the league's programs send them: vision in metres, m/s, radians, rad/s;
+wheel commands in rad/s; the headings of a ``VSSRef_Placement`` and of a FIRASim
+``Packet.replace`` in **degrees** (VSSReferee's formations are written in degrees and it passes
+them to FIRASim unchanged; FIRASim's replacement turns them into radians). The decoded values
+here are radians (:data:`PLACEMENT_ANGLE_UNIT` names the wire's unit).
 """
 
 from __future__ import annotations
@@ -46,6 +52,9 @@ REASONS = (
     PLACEMENT_REFUSED,
 )
 
+PLACEMENT_ANGLE_UNIT = "degrees"
+"""The unit of the headings of placements and replacements on the wire."""
+
 RobotRow = tuple[int, float, float, float, float, float, float]
 """One robot of a frame: number (from 0 in its colour), x, y (m), theta (rad), vx, vy (m/s),
 omega (rad/s)."""
@@ -82,7 +91,8 @@ class WheelCommand:
 
 @dataclass(frozen=True, slots=True)
 class RobotPlace:
-    """A pose (m, m, rad) for robot ``number`` of a colour."""
+    """A pose (m, m, rad) for robot ``number`` of a colour (the wire's degrees turned into
+    radians)."""
 
     yellow: bool
     number: int
@@ -167,7 +177,8 @@ def _replacement(
     for r in replace.robots:
         p = r.position
         if _finite(p.x, p.y, p.orientation):
-            robots.append(RobotPlace(r.yellowteam, p.robot_id, p.x, p.y, p.orientation))
+            theta = math.radians(p.orientation)
+            robots.append(RobotPlace(r.yellowteam, p.robot_id, p.x, p.y, theta))
         else:
             rejected.append(Rejected(NON_FINITE, f"replacement of robot {p.robot_id}"))
     ball = None
@@ -193,7 +204,7 @@ def decode_placement(data: bytes) -> DecodedPlacement | Rejected:
     robots, rejected = [], []
     for r in world.robots:
         if _finite(r.x, r.y, r.orientation):
-            robots.append(RobotPlace(yellow, r.robot_id, r.x, r.y, r.orientation))
+            robots.append(RobotPlace(yellow, r.robot_id, r.x, r.y, math.radians(r.orientation)))
         else:
             rejected.append(Rejected(NON_FINITE, f"placement of robot {r.robot_id}"))
     return DecodedPlacement(colour, tuple(robots), tuple(rejected))
@@ -203,13 +214,13 @@ def encode_environment(
     step: int,
     blue: Sequence[RobotRow],
     yellow: Sequence[RobotRow],
-    ball: tuple[float, float, float, float] | None,
+    ball: tuple[float, ...] | None,
     field: FieldConfig,
     goals_blue: int,
     goals_yellow: int,
 ) -> bytes:
-    """One vision datagram: robots by colour, the ball (x, y, vx, vy; None: not seen, the
-    field left out), the field's size and the score (:mod:`mirosot_sim.net.vision_wire`; the
+    """One vision datagram: robots by colour, the ball (x, y, vx, vy and optionally z; None:
+    not seen, the field left out), the field's size and the score (:mod:`mirosot_sim.net.vision_wire`; the
     server's :class:`~mirosot_sim.net.frames.FrameWriter` makes the same bytes per tick)."""
     parts = [] if ball is None else [vision_wire.ball(*ball)]
     for robots_tag, rows in ((vision_wire.ROBOTS_YELLOW, yellow), (vision_wire.ROBOTS_BLUE, blue)):
@@ -246,7 +257,8 @@ def encode_packet(
     robots: Iterable[RobotPlace] = (),
     ball: BallPlace | None = None,
 ) -> bytes:
-    """A team's ``Packet`` (for clients: the bench's and the tests' own)."""
+    """A team's ``Packet`` (for clients: the bench's and the tests' own); replacement headings
+    go out in degrees."""
     packet = messages.Packet()
     for c in commands:
         packet.cmd.robot_commands.add(
@@ -255,7 +267,7 @@ def encode_packet(
     for r in robots:
         place = packet.replace.robots.add(yellowteam=r.yellow, turnon=True)
         place.position.robot_id, place.position.x, place.position.y = r.number, r.x, r.y
-        place.position.orientation = r.theta
+        place.position.orientation = math.degrees(r.theta)
     if ball is not None:
         packet.replace.ball.x, packet.replace.ball.y = ball.x, ball.y
         packet.replace.ball.vx, packet.replace.ball.vy = ball.vx, ball.vy

@@ -1,10 +1,15 @@
 """The vision datagram of a camera tick: what the teams' software sees (field frame, SI units).
 
-Two sources. The camera (default): positions and headings as the match's camera delivers them,
-with the configured noise, latency and dropouts (an object not detected in the frame is left
-out: a robot from its colour's list, the ball from the frame), velocities from the match's
-filtered estimate (a camera measures no velocity; the estimate is what the scenario teams use
-too). The truth (``--truth``): the exact state of the last physics step.
+Two vision models (:mod:`mirosot_sim.net.vision_models`). ``exact`` (the default, FIRASim's frame with its noise
+and vanishing off): every robot and the ball in every frame, the exact state of the last physics
+step. ``camera``: positions and headings as the match's camera delivers them, with the
+configured noise, latency and dropouts (an object not detected in the frame is left out: a
+robot from its colour's list, the ball from the frame), velocities from the match's filtered
+estimate (a camera measures no velocity; the estimate is what the scenario teams use too).
+
+Both send headings wrapped to (-pi, pi] and the ball's ``z`` as its radius (the height of its
+centre resting on the floor, as FIRASim sends it): a ball at the centre spot is never a message
+of zero fields, which proto3-style JSON decoders would drop.
 
 A :class:`FrameWriter` serves one match: what never changes in it (each robot's colour, number
 and the bytes that start it, the field's size) is worked out once, and each tick costs one
@@ -17,6 +22,7 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from mirosot_sim.geometry import wrap_heading
 from mirosot_sim.net import vision_wire
 from mirosot_sim.net.codec import MAX_DATAGRAM_BYTES
 from mirosot_sim.net.colours import BLUE, Colours
@@ -35,7 +41,14 @@ class FrameWriter:
     """The ``Environment`` datagrams of one match's robots (``robot_ids``, the snapshot's order)
     with ``colours`` on ``field``."""
 
-    def __init__(self, robot_ids: Sequence[str], colours: Colours, field: FieldConfig) -> None:
+    def __init__(
+        self,
+        robot_ids: Sequence[str],
+        colours: Colours,
+        field: FieldConfig,
+        ball_radius_m: float = 0.0,
+    ) -> None:
+        self.ball_z = ball_radius_m
         self.robot_ids = tuple(robot_ids)
         blue = [colours.colour_of(team_of(rid)) == BLUE for rid in self.robot_ids]
         self._heads = [
@@ -64,17 +77,18 @@ class FrameWriter:
             x, y, theta = poses[k]
             if seen and _isfinite(x) and _isfinite(y) and _isfinite(theta):
                 vx, vy, omega = velocities[k]
+                theta = wrap_heading(theta)
                 (blue if is_blue[k] else yellow).append(robot(heads[k], x, y, theta, vx, vy, omega))
         parts = yellow
         if detections.ball_seen:
             bx, by = detections.ball_position.tolist()
             bvx, bvy = estimate.ball_velocity.tolist()
-            parts = [vision_wire.ball(bx, by, bvx, bvy), *yellow]
+            parts = [vision_wire.ball(bx, by, bvx, bvy, self.ball_z), *yellow]
         parts += blue
         return self._environment(step, parts, score)
 
     def truth(self, step: int, snapshot: Snapshot, score: dict[str, int]) -> bytes:
-        """The frame of the exact state in ``snapshot``: every robot and the ball."""
+        """The ``exact`` frame of the state in ``snapshot``: every robot and the ball."""
         self._check(snapshot.robot_ids)
         yellow: list[bytes] = []
         blue: list[bytes] = []
@@ -82,10 +96,12 @@ class FrameWriter:
         velocities = snapshot.robot_velocity.tolist()
         for k, (x, y, theta) in enumerate(snapshot.robot_pose.tolist()):
             vx, vy, omega = velocities[k]
+            theta = wrap_heading(theta)
             (blue if is_blue[k] else yellow).append(robot(heads[k], x, y, theta, vx, vy, omega))
         bx, by = snapshot.ball_position.tolist()
         bvx, bvy = snapshot.ball_velocity.tolist()
-        return self._environment(step, [vision_wire.ball(bx, by, bvx, bvy), *yellow, *blue], score)
+        ball = vision_wire.ball(bx, by, bvx, bvy, self.ball_z)
+        return self._environment(step, [ball, *yellow, *blue], score)
 
     def _check(self, robot_ids: tuple[str, ...]) -> None:
         # the match's robots never change: our own invariant

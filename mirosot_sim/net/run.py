@@ -69,7 +69,7 @@ def serve_scenario(args: argparse.Namespace, observers: Iterable[Any]) -> ServeO
         idle_step_s=args.idle_step_s,
         give_up_s=args.give_up_s,
         speed=args.speed,
-        truth=args.truth,
+        vision_model=args.vision_model,
         transition_s=args.transition_s,
     )
     return serve(

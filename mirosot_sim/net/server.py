@@ -32,6 +32,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from mirosot_sim.geometry import wrap_heading
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.formations import Placement
 from mirosot_sim.net import codec
@@ -42,6 +43,7 @@ from mirosot_sim.net.frames import FrameWriter
 from mirosot_sim.net.placement import placement_problems
 from mirosot_sim.net.rejections import Rejections
 from mirosot_sim.net.session import MatchSession
+from mirosot_sim.net.vision_models import EXACT
 from mirosot_sim.strategy.commands import Command, Hold, WheelSpeeds
 from mirosot_sim.teams import BALL_ID, team_of
 
@@ -60,7 +62,7 @@ class ServeOptions:
     idle_step_s: float | None = None
     give_up_s: float = 30.0
     speed: float = 1.0
-    truth: bool = False
+    vision_model: str = EXACT  # one of VISION_MODELS
     transition_s: float = 4.0  # simulated seconds (VSSReferee's transition time)
 
 
@@ -119,7 +121,9 @@ class Server:
         now = clock()
         self._last_heard = dict.fromkeys(options.remote, now)
         self._frame = b""
-        self._writer = FrameWriter(session.robot_ids, self.colours, config.field)
+        self._writer = FrameWriter(
+            session.robot_ids, self.colours, config.field, config.ball.diameter_m / 2.0
+        )
         # (yellowteam, number) -> (team, robot id) of every robot of a remote team
         self._remote_robots = {
             (self.colours.colour_of(team_of(rid)) == YELLOW, Colours.number(rid)): (
@@ -263,7 +267,7 @@ class Server:
 
     def _frame_bytes(self) -> bytes:
         s = self.session
-        if self.options.truth:
+        if self.options.vision_model == EXACT:
             return self._writer.truth(s.ticks, s.snapshot, s.score)
         return self._writer.camera(s.ticks, s.detections, s.estimate, s.score)
 
@@ -297,6 +301,16 @@ class Server:
         """The id of a remote team's robot, or None (counted): see :meth:`_team_robot`."""
         found = self._team_robot(yellow, number)
         return None if found is None else found[1]
+
+    def _poses(self, places: Iterable[codec.RobotPlace]) -> dict[str, tuple[float, float, float]]:
+        """The poses of a placement or replacement by robot id (headings wrapped to (-pi, pi]);
+        robots not of a remote team left out (counted)."""
+        robots = {}
+        for r in places:
+            rid = self._robot(r.yellow, r.number)
+            if rid is not None:
+                robots[rid] = (r.x, r.y, wrap_heading(r.theta))
+        return robots
 
     def _on_packet(self, data: bytes) -> None:
         decoded = codec.decode_packet(data)
@@ -332,12 +346,7 @@ class Server:
         if self._transition is None:
             self.rejections.add(codec.PLACEMENT_REFUSED, "no restart is waiting for placements")
             return
-        robots = {}
-        for r in decoded.robots:
-            rid = self._robot(r.yellow, r.number)
-            if rid is not None:
-                robots[rid] = (r.x, r.y, r.theta)
-        self._transition.placements[team] = robots
+        self._transition.placements[team] = self._poses(decoded.robots)
 
     def _replace(self, packet: codec.DecodedPacket) -> None:
         """A ``Packet.replace``: honoured only where the referee runs no restarts."""
@@ -346,11 +355,7 @@ class Server:
                 codec.REPLACE_REFUSED, "the referee alone places robots and ball in this match"
             )
             return
-        robots = {}
-        for r in packet.robots:
-            rid = self._robot(r.yellow, r.number)
-            if rid is not None:
-                robots[rid] = (r.x, r.y, r.theta)
+        robots = self._poses(packet.robots)
         ball = packet.ball
         if not robots and ball is None:
             return

@@ -95,10 +95,11 @@ def robot(
     return head + _ROBOT_DOUBLES.pack(tx, x, ty, y, tt, theta, tvx, vx, tvy, vy, tw, omega)
 
 
-def ball(x: float, y: float, vx: float, vy: float) -> bytes:
-    """The ball of a frame: position (m) and velocity (m/s) on the floor (z and vz zero)."""
+def ball(x: float, y: float, vx: float, vy: float, z: float = 0.0) -> bytes:
+    """The ball of a frame: position (m) and velocity (m/s) on the floor, ``z`` the height of
+    its centre (m; the ball's radius at rest on the floor), vz zero."""
     tx, ty, tz, tvx, tvy, tvz = _BALL_TAGS
-    return _BALL.pack(*_BALL_HEAD, tx, x, ty, y, tz, 0.0, tvx, vx, tvy, vy, tvz, 0.0)
+    return _BALL.pack(*_BALL_HEAD, tx, x, ty, y, tz, z, tvx, vx, tvy, vy, tvz, 0.0)
 
 
 def field_part(field: FieldConfig) -> bytes:

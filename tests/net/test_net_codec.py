@@ -58,17 +58,17 @@ def test_replacement_and_placement_decode() -> None:
     packet = wire.Packet()
     robot = packet.replace.robots.add(yellowteam=True, turnon=True)
     robot.position.robot_id, robot.position.x, robot.position.y = 1, 0.2, -0.3
-    robot.position.orientation = 1.5
+    robot.position.orientation = 90.0  # degrees, as FIRASim reads a replacement
     packet.replace.ball.x, packet.replace.ball.vy = 0.1, -0.5
     decoded = codec.decode_packet(packet.SerializeToString())
     assert not isinstance(decoded, Rejected)
-    assert decoded.robots == (codec.RobotPlace(True, 1, 0.2, -0.3, 1.5),)
+    assert decoded.robots == (codec.RobotPlace(True, 1, 0.2, -0.3, math.pi / 2),)
     assert decoded.ball == codec.BallPlace(0.1, 0.0, 0.0, -0.5)
     assert decoded.has_replacement
 
     placement = wire.RefPlacement()
     placement.world.teamColor = wire.YELLOW
-    placement.world.robots.add(robot_id=2, x=-0.1, y=0.2, orientation=math.pi)
+    placement.world.robots.add(robot_id=2, x=-0.1, y=0.2, orientation=180.0)  # degrees
     placed = codec.decode_placement(placement.SerializeToString())
     assert not isinstance(placed, Rejected)
     assert placed.colour == "yellow"

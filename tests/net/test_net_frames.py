@@ -1,4 +1,4 @@
-"""The vision datagram's content: the camera's frame (dropouts left out) or the truth, and its
+"""The vision datagram's content: the camera's frame (dropouts left out) or the exact state, and its
 bytes: exactly what protobuf's own serialiser makes of the same values."""
 
 from __future__ import annotations
@@ -100,19 +100,36 @@ def test_frame_bytes_are_what_protobuf_serialises(  # type: ignore[no-untyped-de
     assert len(data) < 1024
 
 
-def test_the_truth_frame_has_every_robot_and_the_ball_exactly(config) -> None:  # type: ignore[no-untyped-def]
+def test_the_exact_frame_has_every_robot_and_the_ball_exactly(config) -> None:  # type: ignore[no-untyped-def]
     pose = np.array([[0.1 * k, 0.2, -math.pi + k] for k in range(6)])
     velocity = np.array([[-0.5, 0.25 * k, 7.0] for k in range(6)])
     wheels = np.zeros((6, 2))
     ball, ball_velocity = np.array([0.3, -0.2]), np.array([-1.5, 0.75])
     zeros = np.zeros((6, 2, 2))
     snapshot = Snapshot(1.25, IDS, pose, velocity, wheels, zeros, zeros, ball, ball_velocity)
-    data = FrameWriter(IDS, Colours(), config.field).truth(75, snapshot, {"home": 0, "away": 0})
-    env = wire.Environment.FromString(data)
+    writer = FrameWriter(IDS, Colours(), config.field, 0.02135)
+    env = wire.Environment.FromString(writer.truth(75, snapshot, {"home": 0, "away": 0}))
     home3 = env.frame.robots_blue[2]
     assert (home3.robot_id, home3.x, home3.orientation, home3.vy) == (2, 0.2, -math.pi + 2, 0.5)
     assert [r.robot_id for r in env.frame.robots_yellow] == [0, 1, 2]
-    assert (env.frame.ball.x, env.frame.ball.vy, env.frame.ball.z) == (0.3, 0.75, 0.0)
+    assert (env.frame.ball.x, env.frame.ball.vy, env.frame.ball.z) == (0.3, 0.75, 0.02135)
+
+
+@pytest.mark.parametrize("theta", [0.0, math.pi, -math.pi, 3 * math.pi, 988.7, -21.64, 1e-9])
+def test_headings_go_out_wrapped_to_minus_pi_to_pi(config, theta: float) -> None:  # type: ignore[no-untyped-def]
+    pose = np.array([[0.0, 0.0, theta]] * 6)
+    zeros = np.zeros((6, 2, 2))
+    snapshot = Snapshot(
+        0.0, IDS, pose, np.zeros((6, 3)), np.zeros((6, 2)), zeros, zeros, np.zeros(2), np.zeros(2)
+    )
+    writer = FrameWriter(IDS, Colours(), config.field, 0.02135)
+    env = wire.Environment.FromString(writer.truth(0, snapshot, {"home": 0, "away": 0}))
+    for r in [*env.frame.robots_blue, *env.frame.robots_yellow]:
+        assert -math.pi < r.orientation <= math.pi
+        assert math.cos(r.orientation) == pytest.approx(math.cos(theta), abs=1e-9)
+        assert math.sin(r.orientation) == pytest.approx(math.sin(theta), abs=1e-9)
+    # a ball at rest on the centre spot is not a message of zero fields
+    assert env.frame.HasField("ball") and env.frame.ball.z == 0.02135
 
 
 def test_tags_and_varints() -> None:

@@ -28,7 +28,7 @@ def test_lockstep_frames_every_tick_and_wheels_move_robots_by_the_wheel_radius()
     def answer(client: Client, env: Any, k: int) -> None:
         client.send_wheels(False, {0: (omega, omega), 1: (0.0, 0.0), 2: (0.0, 0.0)})
 
-    options = ServeOptions(remote=("home",), lockstep=True, truth=True, transition_s=0.0)
+    options = ServeOptions(remote=("home",), lockstep=True, transition_s=0.0)
     played = play(scenario(FIRASIM), options, answer, duration_s=1.0)
     frames = played.frames
     assert len(frames) == 61  # the first frame, then one per camera tick of 1 s at 60 Hz
@@ -61,7 +61,7 @@ def test_referee_kickoff_then_game_on_and_a_legal_placement_is_applied() -> None
             sent.append(k)
         client.send_wheels(False, ALL_STOP)
 
-    options = ServeOptions(remote=("home",), lockstep=True, truth=True)
+    options = ServeOptions(remote=("home",), lockstep=True)
     played = play(scenario(), options, answer, duration_s=0.5)
     names = [FOUL_NAME[f.foul] for f in played.fouls]
     assert names[:2] == ["KICKOFF", "GAME_ON"]
@@ -93,7 +93,7 @@ def test_an_illegal_placement_keeps_the_referee_formation() -> None:
             client.send_placement(BLUE, illegal)
         client.send_wheels(False, ALL_STOP)
 
-    options = ServeOptions(remote=("home",), lockstep=True, truth=True)
+    options = ServeOptions(remote=("home",), lockstep=True)
     played = play(scenario(), options, answer, duration_s=0.3)
     first, last = played.frames[0], played.frames[-1]
     assert blue_robot(last, 2).x == pytest.approx(blue_robot(first, 2).x, abs=1e-3)
@@ -129,7 +129,7 @@ def test_a_replacement_places_the_ball_where_the_referee_runs_no_restarts(tmp_pa
             client.send_ball(-0.10, 0.40)  # clear of every robot
         client.send_wheels(False, ALL_STOP)
 
-    options = ServeOptions(remote=("home",), lockstep=True, truth=True)
+    options = ServeOptions(remote=("home",), lockstep=True)
     played = play(scenario(drill), options, answer, duration_s=0.2)
     ball = played.frames[5].frame.ball
     assert (ball.x, ball.y) == pytest.approx((-0.10, 0.40), abs=1e-6)
@@ -144,7 +144,7 @@ def test_a_replacement_in_a_refereed_match_is_refused_and_counted() -> None:
             client.send_ball(0.30, -0.20)
         client.send_wheels(False, ALL_STOP)
 
-    options = ServeOptions(remote=("home",), lockstep=True, truth=True)
+    options = ServeOptions(remote=("home",), lockstep=True)
     played = play(scenario(), options, answer, duration_s=0.1)
     ball = played.frames[-1].frame.ball
     assert (ball.x, ball.y) == pytest.approx((0.0, 0.0), abs=1e-6)
@@ -195,12 +195,12 @@ def test_both_teams_remote() -> None:
     def answer(client: Client, env: Any, k: int) -> None:
         if k == 1:
             client.send_placement(YELLOW, {2: (-0.30, -0.30, 0.0)})  # home, defending -x
-            client.send_placement(BLUE, {2: (0.30, 0.30, math.pi)})
+            client.send_placement(BLUE, {2: (0.30, 0.30, 180.0)})
         client.send_wheels(False, {0: (10.0, 10.0)})
         client.send_wheels(True, {0: (10.0, 10.0)})
 
     options = ServeOptions(
-        remote=("home", "away"), lockstep=True, truth=True, colours=Colours("yellow")
+        remote=("home", "away"), lockstep=True, colours=Colours("yellow")
     )
     played = play(scenario(), options, answer, duration_s=0.4)
     placements = [e for e in played.outcome.result.events if e["kind"] == "placement"]
@@ -236,7 +236,7 @@ def test_real_time_pacing_holds_the_last_command() -> None:
         if k == 1:
             client.send_wheels(False, {0: (20.0, 20.0)})
 
-    options = ServeOptions(remote=("home",), speed=4.0, truth=True, transition_s=0.0)
+    options = ServeOptions(remote=("home",), speed=4.0, transition_s=0.0)
     played = play(scenario(FIRASIM), options, answer, duration_s=1.0)
     assert played.outcome.result.metrics["ticks"] == 60
     assert math.hypot(blue_robot(played.frames[-1], 0).vx, 0.0) == pytest.approx(0.52, rel=0.05)

@@ -195,8 +195,10 @@ class Client:
         self.send_raw(packet.SerializeToString())
 
     def send_placement(self, colour: int, robots: dict[int, tuple[float, float, float]]) -> None:
+        """A ``VSSRef_Placement``: number -> (x, y, heading in degrees), as VSSReferee's own
+        formations and team software write them."""
         placement = RefPlacement()
         placement.world.teamColor = colour
-        for rid, (x, y, theta) in robots.items():
-            placement.world.robots.add(robot_id=rid, x=x, y=y, orientation=theta)
+        for rid, (x, y, degrees) in robots.items():
+            placement.world.robots.add(robot_id=rid, x=x, y=y, orientation=degrees)
         self.send_raw(placement.SerializeToString(), placement=True)
