@@ -22,9 +22,10 @@ from mirosot_sim.config.schema import PLANNER_METHODS, bounded, non_negative
 from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.strategy import commands
 
-#: Default speeds of script commands that leave them out (m/s).
+#: Default speeds of script commands that leave them out (m/s). A ``hit`` without ``speed_mps``
+#: asks for the planner's ``vmax_mps`` as its ball speed (1.5 m/s with the default config):
+#: within what the config's robot can give the ball.
 DEFAULT_WAYPOINT_SPEED_MPS = 0.8
-DEFAULT_HIT_BALL_SPEED_MPS = 1.5
 
 Point = tuple[float, float]
 
@@ -117,19 +118,21 @@ class Waypoints(RobotAction):
 
 @dataclass(frozen=True, slots=True)
 class Hit(RobotAction):
-    """Strike the (moving) ball towards a direction or a point; ``speed_mps``: the ball's."""
+    """Strike the (moving) ball towards a direction or a point; ``speed_mps``: the ball's
+    (default: the planner's ``vmax_mps``)."""
 
     NAME: ClassVar[str] = "hit"
     direction_rad: float | None = None
     target: Point | None = None
-    speed_mps: float = non_negative(default=DEFAULT_HIT_BALL_SPEED_MPS)
+    speed_mps: float | None = non_negative(default=None)  # None: the planner's vmax
 
     def __post_init__(self) -> None:
         if (self.direction_rad is None) == (self.target is None):
             raise ValueError("a hit needs direction_deg or target (one of them)")
 
     def command(self, vmax_mps: float) -> commands.Command:
-        return commands.HitBall(self.target, self.direction_rad, self.speed_mps)
+        speed = vmax_mps if self.speed_mps is None else self.speed_mps
+        return commands.HitBall(self.target, self.direction_rad, speed)
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from collections.abc import Iterable
 from typing import Any
 
@@ -35,7 +36,7 @@ def serve(
     if missing:
         raise InputError(f"the scenario has no {' or '.join(missing)} team", source="--remote")
     session = MatchSession(
-        scenario,
+        in_wire_colours(scenario, options.colours),
         external=options.remote,
         seed=seed,
         duration_s=duration_s,
@@ -43,6 +44,16 @@ def serve(
     )
     with Endpoints(addresses) as endpoints:
         return Server(session, options, endpoints, rejections).run()
+
+
+def in_wire_colours(scenario: Scenario, colours: Colours) -> Scenario:
+    """``scenario`` with each team in the colour it plays on the wire (blue or yellow): what
+    the video and the heads-up strip draw, so they match what the teams' software sees."""
+    teams = {
+        team: dataclasses.replace(spec, colour=colours.colour_of(team))
+        for team, spec in scenario.teams.items()
+    }
+    return dataclasses.replace(scenario, teams=teams)
 
 
 def addresses_from_args(args: argparse.Namespace) -> StreamAddresses:

@@ -135,7 +135,15 @@ class Server:
         }
         self._lateness_s: list[float] = []
         self._wall_s = 0.0
-        self.stats = {"frames": 0, "frames_resent": 0, "referee_commands": 0, "rounds": 0}
+        self.stats = {
+            "frames": 0,
+            "frames_resent": 0,
+            "referee_commands": 0,
+            "rounds": 0,
+            "placements": 0,
+            "placements_repeated": 0,
+        }
+        self._placed: set[str] = set()  # the teams that placed in the last transition
         self._tick_s = 0.0  # wall time in Match.step
         self._tick_cpu_s = 0.0  # processor time in Match.step
         self._cpu_s = 0.0  # processor time of serving
@@ -344,8 +352,12 @@ class Server:
             return
         self._last_heard[team] = self.clock()
         if self._transition is None:
-            self.rejections.add(codec.PLACEMENT_REFUSED, "no restart is waiting for placements")
+            if team in self._placed:  # the same placement again, until the team sees GAME_ON
+                self.stats["placements_repeated"] += 1
+            else:
+                self.rejections.add(codec.PLACEMENT_REFUSED, "no restart is waiting for placements")
             return
+        self.stats["placements"] += 1  # within a transition the last one counts
         self._transition.placements[team] = self._poses(decoded.robots)
 
     def _replace(self, packet: codec.DecodedPacket) -> None:
@@ -386,6 +398,7 @@ class Server:
 
     def _begin_transition(self, kind: str, team: str | None) -> None:
         self._end_transition(apply=False)  # a restart during a transition supersedes it
+        self._placed = set()
         overrides = self.session.overrides
         saved = {rid: overrides[rid] for rid in self.session.robot_ids if rid in overrides}
         for rid in self.session.robot_ids:
@@ -416,6 +429,7 @@ class Server:
                     overrides[rid] = t.saved[rid]
                 else:
                     del overrides[rid]
+        self._placed = set(t.placements)
         if apply:
             for team in self.options.remote:
                 self._team_placement(t, team)

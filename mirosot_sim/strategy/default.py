@@ -37,6 +37,7 @@ from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import Command, GoToPose, Hold, PlanTo, WheelSpeeds
 from mirosot_sim.strategy.selection import ArrivalSelector
+from mirosot_sim.strategy.speeds import SpeedsOf, TeamSpeeds
 
 #: Keeper stands this far in front of its goal line (m): its half diagonal (5.3 cm) and the
 #: pilot's wall step (1 cm) and a little. At 5 cm, a keeper turned a few degrees towards its
@@ -95,7 +96,8 @@ SHOOT_RANGE_M = 1.0
 LINED_UP_DISTANCE_M = 0.25
 LINED_UP_CONE = 0.8
 #: Nearer than this (m, centre to ball) a lined-up robot carries the ball at RAM_SPEED_MPS,
-#: steering onto the shot's line at RAM_TURN_GAIN (rad/s per rad of heading error).
+#: steering onto the shot's line at RAM_TURN_GAIN (rad/s per rad of heading error). Every
+#: speed asked for is scaled to the config's robot (:mod:`mirosot_sim.strategy.speeds`).
 RAM_DISTANCE_M = 0.09
 RAM_SPEED_MPS = 1.6
 RAM_TURN_GAIN = 6.0
@@ -198,6 +200,7 @@ class DefaultStrategy:
         self.strikers: dict[str, actions.Striker] = {}  # each robot's hits, by id
         self._shot_aims: dict[str, float] = {}  # the y of each robot's last shot aim
         self._layout_of: tuple[Field, Config, _Layout] | None = None  # the last view's
+        self._speeds = SpeedsOf()  # the speeds asked for, scaled to the view's robot
         self._ball_still: tuple[float, float, float] | None = None  # where and since when (s)
 
     def _striker(self, robot_id: str) -> actions.Striker:
@@ -268,7 +271,8 @@ class DefaultStrategy:
             and not pinned
         ):
             return _push(view, robot, ball, aim)
-        return self._striker(robot.id).hit(ball, aim, UNSTICK_SPEED_MPS, view, robot)
+        unstick = self._speeds(view.config).ball(UNSTICK_SPEED_MPS)
+        return self._striker(robot.id).hit(ball, aim, unstick, view, robot)
 
     # --- roles ------------------------------------------------------------------------------
     def decide(self, view: TeamView) -> Mapping[str, Command]:
@@ -378,8 +382,9 @@ class DefaultStrategy:
             return self._unstick(view, layout, keeper, (bx, by))
         if math.hypot(vx, vy) < KEEPER_CLEAR_SPEED_MPS and keepers:
             # in the area or just outside it, where the field players leave it to the keeper
+            clear = self._speeds(view.config).ball(actions.CLEAR_SPEED_MPS)
             return self._striker(keeper.id).hit(
-                (bx, by), actions.clear_aim(view, (bx, by)), actions.CLEAR_SPEED_MPS, view, keeper
+                (bx, by), actions.clear_aim(view, (bx, by)), clear, view, keeper
             )
         # the ball's straight-line crossing of the keeper's line, or half its y when not coming
         y = by + vy * (x_line - bx) / vx if vx < -0.05 and bx > x_line else by * 0.5
@@ -416,7 +421,8 @@ class DefaultStrategy:
                 aim, speed = mate, actions.PASS_SPEED_MPS
             else:  # dribble towards the goal
                 speed = actions.DRIBBLE_SPEED_MPS
-        return self._striker(robot.id).hit(ball, aim, speed * self.aggression, view, robot)
+        speed = self._speeds(view.config).ball(speed * self.aggression)
+        return self._striker(robot.id).hit(ball, aim, speed, view, robot)
 
     def _pass_target(
         self, view: TeamView, robot: RobotView, ball: tuple[float, float]
@@ -553,7 +559,9 @@ def _ram(
     heading = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
     error = (heading - robot.theta + math.pi) % (2.0 * math.pi) - math.pi
     turn = RAM_TURN_GAIN * error * view.config.robot.wheel_track_m / 2.0
-    return WheelSpeeds(RAM_SPEED_MPS - turn, RAM_SPEED_MPS + turn)
+    speeds = TeamSpeeds.of(view.config)
+    ram = speeds.drive(RAM_SPEED_MPS)
+    return speeds.wheels(ram - turn, ram + turn)
 
 
 def _push(
@@ -563,10 +571,11 @@ def _push(
     line, faster ahead the better it faces it (cos^2 of the heading error)."""
     heading = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
     error = (heading - robot.theta + math.pi) % (2.0 * math.pi) - math.pi
-    ahead = RAM_SPEED_MPS * max(math.cos(error), 0.0) ** 2
+    speeds = TeamSpeeds.of(view.config)
+    ahead = speeds.drive(RAM_SPEED_MPS) * max(math.cos(error), 0.0) ** 2
     turn = min(max(RAM_TURN_GAIN * error, -PUSH_TURN_RAD_S), PUSH_TURN_RAD_S)
     turn *= view.config.robot.wheel_track_m / 2.0
-    return WheelSpeeds(ahead - turn, ahead + turn)
+    return speeds.wheels(ahead - turn, ahead + turn)
 
 
 def _lined_up_aim(

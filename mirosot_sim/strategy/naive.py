@@ -18,8 +18,10 @@ import numpy as np
 
 from mirosot_sim.strategy.base import TeamView
 from mirosot_sim.strategy.commands import Command, GoToPose, HitBall
+from mirosot_sim.strategy.speeds import SpeedsOf
 
-#: The strikers' hit speed (m/s): hard, towards the goal.
+#: The strikers' hit speed (m/s): hard, towards the goal (scaled to the config's robot,
+#: :mod:`mirosot_sim.strategy.speeds`).
 STRIKE_SPEED_MPS = 1.5
 #: The naive keeper stands this far in front of its goal line (m).
 NAIVE_KEEPER_OFFSET_M = 0.05
@@ -31,9 +33,11 @@ class StrikersStrategy:
     def __init__(self, team: str, params: Mapping[str, Any], rng: np.random.Generator) -> None:
         self.team = team
         self.speed = float(params.get("strike_speed_mps", STRIKE_SPEED_MPS))
+        self._speeds = SpeedsOf()
 
     def strike(self, view: TeamView) -> HitBall:
-        return HitBall(target=(view.field.half_length, 0.0), ball_speed_mps=self.speed)
+        speed = self._speeds(view.config).ball(self.speed)
+        return HitBall(target=(view.field.half_length, 0.0), ball_speed_mps=speed)
 
     def decide(self, view: TeamView) -> Mapping[str, Command]:
         hit = self.strike(view)
