@@ -117,9 +117,9 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--transition-s",
         type=number("--transition-s", lo=0.0),
-        default=4.0,
         metavar="S",
-        help="simulated seconds for placements after a restart (4)",
+        help="simulated seconds for placements after a restart (default: the config's "
+        "rules.transition_s, 4)",
     )
     p.set_defaults(func=serve)
 

@@ -15,6 +15,11 @@ from typing import Any
 
 #: The planner's methods (the planner's ``method``, a script ``plan``'s ``method``).
 PLANNER_METHODS = ("paper", "min-time", "fast")
+#: What a stalemate in a goal area gives (``rules.stalemate_in_goal_area``): a goal kick (the
+#: MiroSot laws), or a penalty kick unless both teams dispute the ball (VSSReferee).
+STALEMATE_IN_GOAL_AREA = ("goal_kick", "penalty")
+#: How a remote team's placement is judged (``rules.placement_laws``, :mod:`mirosot_sim.net.placement`).
+PLACEMENT_LAWS = ("mirosot", "vssreferee")
 
 
 def bounded(
@@ -174,6 +179,14 @@ class RulesConfig:
     goal_kick: bool = bounded()
     penalty_kick: bool = bounded()
     goalkeeper_rule: bool = bounded()
+    # how the area fouls and the stalemate are timed, and how placements are judged: the
+    # defaults are the MiroSot laws, configs/vssreferee.yaml the league referee program's
+    area_foul_delay_s: float = non_negative(default=0.0)
+    area_fouls_need_ball: bool = bounded(default=False)
+    stalemate_speed_mps: float = non_negative(default=0.0)
+    stalemate_in_goal_area: str = bounded(choices=STALEMATE_IN_GOAL_AREA, default="goal_kick")
+    placement_laws: str = bounded(choices=PLACEMENT_LAWS, default="mirosot")
+    transition_s: float = non_negative(default=4.0)
 
 
 @dataclass(frozen=True, slots=True)

@@ -87,6 +87,12 @@ rules:                              # FIRA laws (docs/field-and-rules.md)
   goal_kick: true
   penalty_kick: true
   goalkeeper_rule: true
+  area_foul_delay_s: 0.0             # two defenders/attackers: called after this long (0: at once)
+  area_fouls_need_ball: false       # ... only while the ball is in that goal area too
+  stalemate_speed_mps: 0.0          # > 0: a stalemate is the ball this slow for stalemate_s (0: the radius)
+  stalemate_in_goal_area: goal_kick # goal_kick | penalty (a penalty unless both teams dispute the ball)
+  placement_laws: mirosot           # mirosot | vssreferee: how serve judges a team's placement
+  transition_s: 4.0                 # serve: simulated seconds for the teams' placements after a restart
 
 strategy:                           # the teams' strategies (docs/strategy.md)
   decide_budget_s: 1.0              # wall time a decide call may take; over it: a failed match (timeout)

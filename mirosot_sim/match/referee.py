@@ -34,6 +34,18 @@ Laws enforced, in the order they are checked each tick (the first that applies d
    area): penalty kick for the attackers. A ball that did not move at all is a stalemate (5)
    instead, which is checked first.
 
+Timing and placement options of ``rules`` (their defaults are the laws above; the preset
+``configs/vssreferee.yaml`` sets them as the league's referee program, VSSReferee, judges):
+
+- ``area_fouls_need_ball``: laws 3 and 4 only while the ball is in that goal area too;
+- ``area_foul_delay_s``: laws 3 and 4 only once their condition has held that long without a
+  break (the timer of each team and area restarts whenever it does not hold);
+- ``stalemate_speed_mps`` (> 0): law 5's window restarts whenever the ball is faster than this,
+  instead of when it leaves the circle;
+- ``stalemate_in_goal_area: penalty``: law 5 in a goal area is a penalty kick for the attackers
+  unless a robot of each team is within 1.5 robot sizes of the ball (a disputed ball: the goal
+  kick).
+
 The ball is "in" a goal area when its centre is. When both teams offend on the same tick, home's
 offence is judged first. The clock does not stop at stoppages. With ``rules.kickoff`` off, no
 kick-off formation is placed: after a goal or at half time only the ball goes back to the centre
@@ -58,6 +70,10 @@ RESTART_GRACE_S = 1.0
 that robots the loop does not teleport can leave the areas: a robot at rest needs about 0.4 s to
 cover a goal area's 15 cm depth at a_t = 2 m/s^2, more when it must turn first. Our choice; the
 laws leave it to the human referee. Goals and the clock are never suspended."""
+
+DISPUTE_ROBOT_SIZES = 1.5
+"""A stalemate in a goal area is disputed (``rules.stalemate_in_goal_area: penalty``) when a
+robot of each team is within this many robot sizes of the ball (VSSReferee's distance)."""
 
 GOALKEEPER_CLEAR_S = 10.0
 """The goalkeeper must clear the ball out of its goal area within this time (s): the FIRA MiroSot
@@ -105,6 +121,13 @@ class Referee:
         self._robot_half = robot_size / 2.0
         self._robot_reach = robot_size / math.sqrt(2.0)  # half diagonal
         self._stalemate_radius_sq = rules.stalemate_radius_m**2
+        self._stalemate_speed_sq = rules.stalemate_speed_mps**2  # 0: the radius law
+        if self._stalemate_speed_sq > 0.0:
+            self._stalemate_radius_sq = math.inf  # the window follows the ball's speed alone
+        self._timed_areas = rules.area_foul_delay_s > 0.0 or rules.area_fouls_need_ball
+        # since when each count of _count_in_areas (home_own, away_own, home_opp, away_opp) has
+        # been a crowding (rules.area_foul_delay_s)
+        self._area_since_s: dict[int, float] = {}
         self._stalemate_due_s = rules.stalemate_s - TIME_TOLERANCE_S
         self._keeper_due_s = GOALKEEPER_CLEAR_S - TIME_TOLERANCE_S
         self._scan_areas = rules.penalty_kick or rules.goal_kick
@@ -187,6 +210,10 @@ class Referee:
         if self.clock.half_over(t):
             return self._end_of_half(t, [])
         area = self._follow_ball(t, bx, by)
+        if self._stalemate_speed_sq > 0.0:
+            vx, vy = snapshot.ball_velocity.tolist()
+            if vx * vx + vy * vy > self._stalemate_speed_sq:
+                self._anchor, self._anchor_t_s = (bx, by), t
         if t < self._grace_until_s:
             return None
         return self._judge_play(snapshot, t, area, bx, by)
@@ -219,10 +246,13 @@ class Referee:
         home_own = away_own = 0
         if self._scan_areas or keeper_due:
             home_own, away_own, home_opp, away_opp = self._count_in_areas(snapshot)
-            decision = self._crowded_areas(t, home_own, away_own, home_opp, away_opp)
+            counts = (home_own, away_own, home_opp, away_opp)
+            if self._timed_areas:
+                counts = self._timed_crowding(t, area, counts)
+            decision = self._crowded_areas(t, *counts)
             if decision is not None:
                 return decision
-        decision = self._stalemate(t, area, bx, by)
+        decision = self._stalemate(t, area, bx, by, snapshot)
         if decision is not None or not keeper_due:
             return decision
         # 6. goalkeeper not clearing the ball
@@ -247,10 +277,50 @@ class Referee:
                 return self._goal_kick(t, HOME, "attackers_in_goal_area")
         return None
 
-    def _stalemate(self, t: float, area: int, bx: float, by: float) -> Decision | None:
-        """5. stalemate: goal kick when the ball is in a goal area, else free ball."""
+    def _timed_crowding(
+        self, t: float, area: int, counts: tuple[int, int, int, int]
+    ) -> tuple[int, int, int, int]:
+        """The counts of laws 3 and 4 with each crowding (more than one robot) that is not due
+        yet as one robot: it needs the ball in that area (``rules.area_fouls_need_ball``) and
+        to have held for ``rules.area_foul_delay_s``. (One robot still counts: law 6 asks
+        whether the defenders have a goalkeeper.)"""
+        rules, home_side = self.rules, self.home_side
+        # the goal area each count is about: home's own, away's own, away's, home's
+        sides = (home_side, -home_side, -home_side, home_side)
+        out = []
+        for k, (count, side) in enumerate(zip(counts, sides, strict=True)):
+            if count <= 1 or (rules.area_fouls_need_ball and area != side):
+                self._area_since_s.pop(k, None)
+                out.append(min(count, 1))
+                continue
+            since = self._area_since_s.setdefault(k, t)
+            due = t - since >= rules.area_foul_delay_s - TIME_TOLERANCE_S
+            out.append(count if due else 1)
+        return out[0], out[1], out[2], out[3]
+
+    def _disputed(self, snapshot: Snapshot, bx: float, by: float) -> bool:
+        """A robot of each team within DISPUTE_ROBOT_SIZES robot sizes of the ball."""
+        reach = DISPUTE_ROBOT_SIZES * self.robot_size
+        near = set()
+        for rid, (x, y, _) in zip(snapshot.robot_ids, snapshot.robot_pose.tolist(), strict=True):
+            if math.hypot(x - bx, y - by) <= reach:
+                near.add(team_of(rid))
+        return len(near) == 2
+
+    def _stalemate(
+        self, t: float, area: int, bx: float, by: float, snapshot: Snapshot
+    ) -> Decision | None:
+        """5. stalemate: goal kick when the ball is in a goal area (or a penalty kick, see
+        ``rules.stalemate_in_goal_area``), else free ball."""
         if t - self._anchor_t_s < self._stalemate_due_s:
             return None
+        if (
+            area
+            and self.rules.stalemate_in_goal_area == "penalty"
+            and self.rules.penalty_kick
+            and not self._disputed(snapshot, bx, by)
+        ):
+            return self._penalty(t, self.attacking_team(area), "stalemate")
         if area and self.rules.goal_kick:
             return self._goal_kick(t, self.defending_team(area), "stalemate")
         if not area and self.rules.free_ball:
@@ -324,6 +394,7 @@ class Referee:
     def _restart(self, t_s: float, placement: Placement) -> None:
         """Start the grace period and the rule timers from a placed ball."""
         self._grace_until_s = t_s + RESTART_GRACE_S
+        self._area_since_s.clear()
         self._anchor, self._anchor_t_s = placement.ball, t_s
         self._ball_area, self._ball_area_since_s = self.field.in_goal_area(*placement.ball), t_s
 

@@ -19,6 +19,11 @@ every robot the team leaves out). Empty: the placement is used. The laws checked
 - free ball: at most one robot of the team in the ball's quarter, none nearer the ball than
   ``FREE_BALL_DISTANCE_M`` less a centimetre.
 
+With ``rules.placement_laws: vssreferee`` only the first two are checked: VSSReferee hands a
+team's placement to the simulator as it is (its own formations, which put robots in the
+opponent's half at a goal kick and at the centre circle's edge at a kick-off, are legal then by
+construction).
+
 "Wholly" and "reaching into" use the footprint's extent along the axis, (size/2)(|cos| + |sin|);
 for the centre circle a robot is outside when its centre is at least the radius plus half its
 diagonal from the centre spot.
@@ -41,6 +46,8 @@ from mirosot_sim.match.referee import Referee
 from mirosot_sim.teams import team_of
 
 FREE_BALL_TOLERANCE_M = 0.01
+VSSREFEREE = "vssreferee"
+"""``rules.placement_laws`` of the league's referee program: the physical checks alone."""
 
 
 def _extent(theta: float, size: float) -> float:
@@ -65,6 +72,8 @@ def placement_problems(
     combined = Placement({**formation.robots, **robots}, formation.ball)
     size = referee.robot_size
     problems = formation_problems(referee.field, size, referee.ball_radius, combined)
+    if referee.rules.placement_laws == VSSREFEREE:
+        return problems  # VSSReferee places what a team sends: only where bodies can stand
     side = own_side(team, referee.home_side)
     poses = {rid: combined.robots[rid] for rid in sorted(own) if rid in combined.robots}
     areas = [referee.robot_area(*pose) for pose in poses.values()]

@@ -63,7 +63,7 @@ class ServeOptions:
     give_up_s: float = 30.0
     speed: float = 1.0
     vision_model: str = EXACT  # one of VISION_MODELS
-    transition_s: float = 4.0  # simulated seconds (VSSReferee's transition time)
+    transition_s: float | None = None  # simulated seconds; None: the config's rules.transition_s
 
 
 @dataclass
@@ -108,7 +108,10 @@ class Server:
         self._wheel_radius = config.robot.wheel_radius_m
         self._max_wheel_mps = config.robot.max_wheel_speed_mps  # the physics clamps to it too
         self._dt_wall = 1.0 / config.physics.camera_rate_hz
-        self._transition_ticks = round(options.transition_s * config.physics.camera_rate_hz)
+        transition_s = options.transition_s
+        if transition_s is None:
+            transition_s = config.rules.transition_s
+        self._transition_ticks = round(transition_s * config.physics.camera_rate_hz)
         rules = config.rules
         self._replace_allowed = not (
             rules.kickoff or rules.free_ball or rules.goal_kick or rules.penalty_kick
@@ -431,25 +434,31 @@ class Server:
                     del overrides[rid]
         self._placed = set(t.placements)
         if apply:
+            applied: dict[str, tuple[float, float, float]] = {}  # the placements used so far
             for team in self.options.remote:
-                self._team_placement(t, team)
+                applied.update(self._team_placement(t, team, applied))
             # robots not commanded during the transition stand until their team commands them
             holds: dict[str, Command] = {
                 rid: HOLD for rid in self.session.robot_ids if team_of(rid) in self.options.remote
             }
             self._pending = {**holds, **self._pending}
 
-    def _team_placement(self, t: _Transition, team: str) -> None:
-        """Use ``team``'s placement if legal, else keep the referee's formation; an event."""
+    def _team_placement(
+        self, t: _Transition, team: str, applied: Mapping[str, tuple[float, float, float]]
+    ) -> Mapping[str, tuple[float, float, float]]:
+        """Use ``team``'s placement if legal (judged with the placements ``applied`` already
+        standing for their robots), else keep the referee's formation; an event. The poses
+        used (none when the formation stays)."""
         s = self.session
         robots = t.placements.get(team)
+        used: Mapping[str, tuple[float, float, float]] = {}
         if robots is None:
             detail = {"source": "referee", "reason": "no placement from the team"}
         else:
             snap = s.snapshot
             formation = Placement(
                 {
-                    rid: tuple(p)
+                    rid: applied.get(rid, tuple(p))
                     for rid, p in zip(snap.robot_ids, snap.robot_pose.tolist(), strict=True)
                 },
                 tuple(snap.ball_position.tolist()),
@@ -459,9 +468,11 @@ class Server:
                 detail = {"source": "referee", "reason": "; ".join(problems)}
             else:
                 s.place(robots, None)
+                used = robots
                 detail = {"source": "team", "reason": "legal"}
         detail["restart"] = t.kind
         s.record(Event(s.t_s, EventKind.PLACEMENT, team, detail))
+        return used
 
     # --- figures ------------------------------------------------------------------------------
     def network(self) -> dict[str, Any]:

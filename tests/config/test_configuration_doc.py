@@ -35,8 +35,8 @@ def documented() -> dict[str, str]:
 
 def test_every_default_key_has_a_row_and_every_row_a_key() -> None:
     keys, rows = default_keys(), documented()
-    assert len(keys) == 67  # 13 field, 9 robot, 5 motor, 8 ball, 5 physics, 5 vision, 3 control,
-    # 8 planner, 10 rules, 1 strategy (a new key needs a row in the page, and this count)
+    assert len(keys) == 73  # 13 field, 9 robot, 5 motor, 8 ball, 5 physics, 5 vision, 3 control,
+    # 8 planner, 16 rules, 1 strategy (a new key needs a row in the page, and this count)
     assert sorted(set(keys) - set(rows)) == []
     assert sorted(set(rows) - set(keys)) == []
 
