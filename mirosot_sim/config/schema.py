@@ -18,7 +18,8 @@ PLANNER_METHODS = ("paper", "min-time", "fast")
 #: What a stalemate in a goal area gives (``rules.stalemate_in_goal_area``): a goal kick (the
 #: MiroSot laws), or a penalty kick unless both teams dispute the ball (VSSReferee).
 STALEMATE_IN_GOAL_AREA = ("goal_kick", "penalty")
-#: How a remote team's placement is judged (``rules.placement_laws``, :mod:`mirosot_sim.net.placement`).
+#: How a remote team's placement is judged (``rules.placement_laws``,
+#: :mod:`mirosot_sim.net.placement`).
 PLACEMENT_LAWS = ("mirosot", "vssreferee")
 
 

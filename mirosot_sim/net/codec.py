@@ -220,8 +220,9 @@ def encode_environment(
     goals_yellow: int,
 ) -> bytes:
     """One vision datagram: robots by colour, the ball (x, y, vx, vy and optionally z; None:
-    not seen, the field left out), the field's size and the score (:mod:`mirosot_sim.net.vision_wire`; the
-    server's :class:`~mirosot_sim.net.frames.FrameWriter` makes the same bytes per tick)."""
+    not seen, the field left out), the field's size and the score
+    (:mod:`mirosot_sim.net.vision_wire`; the server's
+    :class:`~mirosot_sim.net.frames.FrameWriter` makes the same bytes per tick)."""
     parts = [] if ball is None else [vision_wire.ball(*ball)]
     for robots_tag, rows in ((vision_wire.ROBOTS_YELLOW, yellow), (vision_wire.ROBOTS_BLUE, blue)):
         for number, *row in rows:

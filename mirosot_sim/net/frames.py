@@ -1,11 +1,12 @@
 """The vision datagram of a camera tick: what the teams' software sees (field frame, SI units).
 
-Two vision models (:mod:`mirosot_sim.net.vision_models`). ``exact`` (the default, FIRASim's frame with its noise
-and vanishing off): every robot and the ball in every frame, the exact state of the last physics
-step. ``camera``: positions and headings as the match's camera delivers them, with the
-configured noise, latency and dropouts (an object not detected in the frame is left out: a
-robot from its colour's list, the ball from the frame), velocities from the match's filtered
-estimate (a camera measures no velocity; the estimate is what the scenario teams use too).
+Two vision models (:mod:`mirosot_sim.net.vision_models`). ``exact`` (the default, FIRASim's
+frame with its noise and vanishing off): every robot and the ball in every frame, the exact
+state of the last physics step. ``camera``: positions and headings as the match's camera
+delivers them, with the configured noise, latency and dropouts (an object not detected in the
+frame is left out: a robot from its colour's list, the ball from the frame), velocities from
+the match's filtered estimate (a camera measures no velocity; the estimate is what the
+scenario teams use too).
 
 Both send headings wrapped to (-pi, pi] and the ball's ``z`` as its radius (the height of its
 centre resting on the floor, as FIRASim sends it): a ball at the centre spot is never a message

@@ -199,9 +199,7 @@ def test_both_teams_remote() -> None:
         client.send_wheels(False, {0: (10.0, 10.0)})
         client.send_wheels(True, {0: (10.0, 10.0)})
 
-    options = ServeOptions(
-        remote=("home", "away"), lockstep=True, colours=Colours("yellow")
-    )
+    options = ServeOptions(remote=("home", "away"), lockstep=True, colours=Colours("yellow"))
     played = play(scenario(), options, answer, duration_s=0.4)
     placements = [e for e in played.outcome.result.events if e["kind"] == "placement"]
     assert [(e["team"], e["source"]) for e in placements] == [("home", "team"), ("away", "team")]
