@@ -7,10 +7,13 @@ become ``VSSRef_Command`` datagrams and the new frame goes out as an ``Environme
 
 Pacing:
 
-- lockstep: a round starts when every remote team has sent a command packet since the last one
-  (FIRASim's "sync with Python"); the first frame goes out at once; while waiting the current
-  frame is re-sent at the camera rate; ``idle_step_s`` (None: never) steps without them; a team
-  silent for ``give_up_s`` of wall time ends the run. Same seed and same datagrams: same match.
+- lockstep: a round starts when every remote team has answered the last frame: each of its
+  robots in that frame that it has ever commanded has had a command since the last round (and
+  at least one has), in one packet or one packet per robot (FIRASim's "sync with Python", made
+  independent of how the answer is split); the first frame goes out at once; while waiting the
+  current frame is re-sent at the camera rate; ``idle_step_s`` (None: never) steps without them;
+  a team silent for ``give_up_s`` of wall time ends the run. Same seed and same datagrams: the
+  same match.
 - real time: frame k goes out ``k / (camera_rate * speed)`` wall seconds after the first; the
   tick after it is computed right after, so the commands that arrive while a frame is out apply
   from the tick after the next frame (one tick of command latency); a robot keeps its last
@@ -117,7 +120,15 @@ class Server:
             rules.kickoff or rules.free_ball or rules.goal_kick or rules.penalty_kick
         )
         self._pending: dict[str, Command] = {}
-        self._ready: set[str] = set()  # the remote teams heard from since the last round
+        self._ready: set[str] = set()  # the remote teams that answered the last frame
+        self._commanded: set[str] = set()  # the remote robots commanded since the last round
+        self._known: set[str] = set()  # the remote robots ever commanded
+        # a team has answered a frame once each robot of it in that frame that it has ever
+        # commanded has a command again
+        self._in_frame: dict[str, frozenset[str]] = {
+            team: frozenset(rid for rid in session.robot_ids if team_of(rid) == team)
+            for team in options.remote
+        }
         self._remote = frozenset(options.remote)
         self._replacements: list[codec.DecodedPacket] = []
         self._transition: _Transition | None = None
@@ -145,6 +156,7 @@ class Server:
             "rounds": 0,
             "placements": 0,
             "placements_repeated": 0,
+            "commands_clipped": 0,
         }
         self._placed: set[str] = set()  # the teams that placed in the last transition
         self._tick_s = 0.0  # wall time in Match.step
@@ -261,6 +273,7 @@ class Server:
         if self._transition is None:
             commands, self._pending = self._pending, {}
         self._ready.clear()
+        self._commanded.clear()
         t0, cpu0 = self.clock(), self.cpu_clock()
         events = self.session.step(commands)
         self._tick_s += self.clock() - t0
@@ -280,6 +293,13 @@ class Server:
         s = self.session
         if self.options.vision_model == EXACT:
             return self._writer.truth(s.ticks, s.snapshot, s.score)
+        seen = s.detections.robot_seen.tolist()
+        for team in self._in_frame:  # the robots a team's answer covers: those in the frame
+            self._in_frame[team] = frozenset(
+                rid
+                for rid, k in zip(s.robot_ids, seen, strict=True)
+                if k and team_of(rid) == team
+            )
         return self._writer.camera(s.ticks, s.detections, s.estimate, s.score)
 
     # --- input --------------------------------------------------------------------------------
@@ -333,12 +353,17 @@ class Server:
         radius, top = self._wheel_radius, self._max_wheel_mps
         for c in decoded.commands:
             found = self._team_robot(c.yellow, c.number)
-            if found is not None:  # within the wheels' limit: Match.step refuses more
+            if found is not None:  # clipped to the wheels' limit (counted): Match.step refuses more
                 team, rid = found
-                left = min(max(c.left_rad_s * radius, -top), top)
-                right = min(max(c.right_rad_s * radius, -top), top)
+                left, right = c.left_rad_s * radius, c.right_rad_s * radius
+                if not (-top <= left <= top and -top <= right <= top):
+                    self.stats["commands_clipped"] += 1
+                    left, right = min(max(left, -top), top), min(max(right, -top), top)
                 self._pending[rid] = WheelSpeeds(left, right)
-                self._ready.add(team)
+                self._commanded.add(rid)
+                self._known.add(rid)
+                if self._commanded >= self._known & self._in_frame[team]:
+                    self._ready.add(team)
         if decoded.has_replacement:
             self._replacements.append(decoded)
 
