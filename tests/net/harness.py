@@ -43,6 +43,7 @@ def play(
     duration_s: float,
     seed: int | None = 1,
     timeout_s: float = 20.0,
+    observers: tuple[Any, ...] = (),
 ) -> Played:
     """Serve ``match`` and answer each new frame with ``on_frame(client, frame, k)``."""
     commands_port, placement_port = free_port(), free_port()
@@ -63,6 +64,7 @@ def play(
                 addresses,
                 seed=seed,
                 duration_s=duration_s,
+                observers=observers,
                 rejections=Rejections(interval_s=3600.0),
             )
         except BaseException as exc:  # surfaced in the test thread
