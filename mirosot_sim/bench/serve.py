@@ -44,6 +44,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--lockstep-s", type=float, default=30.0, help="simulated s, lockstep")
     parser.add_argument("--real-time-s", type=float, default=10.0, help="wall s, real time")
     parser.add_argument(
+        "--vision-model",
+        choices=("exact", "camera"),
+        default="exact",
+        help="what the frames show (serve's --vision-model; default exact, as serve's)",
+    )
+    parser.add_argument(
         "--client", nargs=2, type=int, metavar=("VISION", "COMMANDS"), help=argparse.SUPPRESS
     )  # run as the client process
     args = parser.parse_args(argv)
@@ -60,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         "floor_within_2ms_share": FLOOR_WITHIN_2MS_SHARE,
         "meets_floor": lockstep["real_time_factor"] >= FLOOR_LOCKSTEP_REAL_TIME_FACTOR
         and real_time["within_2ms_share"] >= FLOOR_WITHIN_2MS_SHARE,
+        "vision_model": args.vision_model,
         "python": platform.python_version(),
     }
     print(json.dumps(out))
@@ -88,7 +95,9 @@ def _serve(
         args.commands,
         _free_port(),
     )
-    options = ServeOptions(remote=("home",), lockstep=lockstep, give_up_s=give_up_s)
+    options = ServeOptions(
+        remote=("home",), lockstep=lockstep, give_up_s=give_up_s, vision_model=args.vision_model
+    )
     return serve(
         load_scenario(args.scenario),
         options,
@@ -138,6 +147,9 @@ def _lockstep(args: argparse.Namespace) -> dict[str, Any]:
             "server_network_cpu": round(1e3 * network["cpu_s"]["network"] / rounds, 4),
         },
         "frames_resent": network["frames_resent"],
+        # what the match's own ticks had to do (the vision model changes the client's play)
+        "planner_calls": result.metrics["planner_calls"],
+        "robot_collisions": result.metrics["robot_collisions"],
         "gave_up": outcome.gave_up,
         "score": result.score,
         "events": len(result.events),

@@ -65,3 +65,18 @@ def test_a_served_match_is_drawn_in_the_wire_colours(home: str) -> None:
     session = MatchSession(in_wire_colours(scenario(), colours), external=("home",))
     away = "yellow" if home == "blue" else "blue"
     assert colour_names(session.match) == {"home": home, "away": away}
+
+
+def test_the_vision_model_options() -> None:
+    from mirosot_sim.cli import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(["serve", "s.yaml"]).vision_model == "exact"
+    assert parser.parse_args(["serve", "s.yaml", "--vision-model", "camera"]).vision_model == (
+        "camera"
+    )
+    assert parser.parse_args(["serve", "s.yaml", "--truth"]).vision_model == "exact"
+    assert parser.parse_args(["serve", "s.yaml"]).transition_s is None  # the config's
+    with pytest.raises(SystemExit) as exit_info:
+        parser.parse_args(["serve", "s.yaml", "--vision-model", "noisy"])
+    assert exit_info.value.code == 2
