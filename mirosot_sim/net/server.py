@@ -296,9 +296,7 @@ class Server:
         seen = s.detections.robot_seen.tolist()
         for team in self._in_frame:  # the robots a team's answer covers: those in the frame
             self._in_frame[team] = frozenset(
-                rid
-                for rid, k in zip(s.robot_ids, seen, strict=True)
-                if k and team_of(rid) == team
+                rid for rid, k in zip(s.robot_ids, seen, strict=True) if k and team_of(rid) == team
             )
         return self._writer.camera(s.ticks, s.detections, s.estimate, s.score)
 
@@ -333,7 +331,9 @@ class Server:
         found = self._team_robot(yellow, number)
         return None if found is None else found[1]
 
-    def _poses(self, places: Iterable[codec.RobotPlace]) -> dict[str, tuple[float, float, float]]:
+    def _robot_poses(
+        self, places: Iterable[codec.RobotPlace]
+    ) -> dict[str, tuple[float, float, float]]:
         """The poses of a placement or replacement by robot id (headings wrapped to (-pi, pi]);
         robots not of a remote team left out (counted)."""
         robots = {}
@@ -386,7 +386,7 @@ class Server:
                 self.rejections.add(codec.PLACEMENT_REFUSED, "no restart is waiting for placements")
             return
         self.stats["placements"] += 1  # within a transition the last one counts
-        self._transition.placements[team] = self._poses(decoded.robots)
+        self._transition.placements[team] = self._robot_poses(decoded.robots)
 
     def _replace(self, packet: codec.DecodedPacket) -> None:
         """A ``Packet.replace``: honoured only where the referee runs no restarts."""
@@ -395,7 +395,7 @@ class Server:
                 codec.REPLACE_REFUSED, "the referee alone places robots and ball in this match"
             )
             return
-        robots = self._poses(packet.robots)
+        robots = self._robot_poses(packet.robots)
         ball = packet.ball
         if not robots and ball is None:
             return
