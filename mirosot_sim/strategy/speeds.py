@@ -9,6 +9,10 @@ the wheel speed loop's limit (``robot.max_wheel_speed_mps``) and the motor's no-
 ball speed a hit gives is proportional to the robot's speed at contact. Every scaled speed is
 then kept within the match's :class:`~mirosot_sim.strategy.commands.CommandLimits`.
 
+Not scaled: the line-up approach of a hit (``actions.APPROACH_SPEED_MPS``, shared with the
+pilot's ``HitBall``) and the default team's cap near its own goal area, both below every
+shipped robot's limit; a hit's speed at contact is clamped to the planner's ``vmax_mps``.
+
 With the default config ``top`` is 2.5 m/s, the factor is exactly 1.0 and every speed is the
 same float as before (the default team's digests do not change).
 """
