@@ -380,7 +380,7 @@ class Server:
             return
         self._last_heard[team] = self.clock()
         if self._transition is None:
-            if team in self._placed:  # the same placement again, until the team sees GAME_ON
+            if team in self._placed:  # again after its transition: it has not read GAME_ON yet
                 self.stats["placements_repeated"] += 1
             else:
                 self.rejections.add(codec.PLACEMENT_REFUSED, "no restart is waiting for placements")
