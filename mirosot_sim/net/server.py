@@ -7,10 +7,13 @@ become ``VSSRef_Command`` datagrams and the new frame goes out as an ``Environme
 
 Pacing:
 
-- lockstep: a round starts when every remote team has sent a command packet since the last one
-  (FIRASim's "sync with Python"); the first frame goes out at once; while waiting the current
-  frame is re-sent at the camera rate; ``idle_step_s`` (None: never) steps without them; a team
-  silent for ``give_up_s`` of wall time ends the run. Same seed and same datagrams: same match.
+- lockstep: a round starts when every remote team has answered the last frame: each of its
+  robots in that frame that it has ever commanded has had a command since the last round (and
+  at least one has), in one packet or one packet per robot (FIRASim's "sync with Python", made
+  independent of how the answer is split); the first frame goes out at once; while waiting the
+  current frame is re-sent at the camera rate; ``idle_step_s`` (None: never) steps without them;
+  a team silent for ``give_up_s`` of wall time ends the run. Same seed and same datagrams: the
+  same match.
 - real time: frame k goes out ``k / (camera_rate * speed)`` wall seconds after the first; the
   tick after it is computed right after, so the commands that arrive while a frame is out apply
   from the tick after the next frame (one tick of command latency); a robot keeps its last
@@ -32,6 +35,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from mirosot_sim.geometry import wrap_heading
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.formations import Placement
 from mirosot_sim.net import codec
@@ -42,6 +46,7 @@ from mirosot_sim.net.frames import FrameWriter
 from mirosot_sim.net.placement import placement_problems
 from mirosot_sim.net.rejections import Rejections
 from mirosot_sim.net.session import MatchSession
+from mirosot_sim.net.vision_models import EXACT
 from mirosot_sim.strategy.commands import Command, Hold, WheelSpeeds
 from mirosot_sim.teams import BALL_ID, team_of
 
@@ -60,8 +65,8 @@ class ServeOptions:
     idle_step_s: float | None = None
     give_up_s: float = 30.0
     speed: float = 1.0
-    truth: bool = False
-    transition_s: float = 4.0  # simulated seconds (VSSReferee's transition time)
+    vision_model: str = EXACT  # one of VISION_MODELS
+    transition_s: float | None = None  # simulated seconds; None: the config's rules.transition_s
 
 
 @dataclass
@@ -106,20 +111,33 @@ class Server:
         self._wheel_radius = config.robot.wheel_radius_m
         self._max_wheel_mps = config.robot.max_wheel_speed_mps  # the physics clamps to it too
         self._dt_wall = 1.0 / config.physics.camera_rate_hz
-        self._transition_ticks = round(options.transition_s * config.physics.camera_rate_hz)
+        transition_s = options.transition_s
+        if transition_s is None:
+            transition_s = config.rules.transition_s
+        self._transition_ticks = round(transition_s * config.physics.camera_rate_hz)
         rules = config.rules
         self._replace_allowed = not (
             rules.kickoff or rules.free_ball or rules.goal_kick or rules.penalty_kick
         )
         self._pending: dict[str, Command] = {}
-        self._ready: set[str] = set()  # the remote teams heard from since the last round
+        self._ready: set[str] = set()  # the remote teams that answered the last frame
+        self._commanded: set[str] = set()  # the remote robots commanded since the last round
+        self._known: set[str] = set()  # the remote robots ever commanded
+        # a team has answered a frame once each robot of it in that frame that it has ever
+        # commanded has a command again
+        self._in_frame: dict[str, frozenset[str]] = {
+            team: frozenset(rid for rid in session.robot_ids if team_of(rid) == team)
+            for team in options.remote
+        }
         self._remote = frozenset(options.remote)
         self._replacements: list[codec.DecodedPacket] = []
         self._transition: _Transition | None = None
         now = clock()
         self._last_heard = dict.fromkeys(options.remote, now)
         self._frame = b""
-        self._writer = FrameWriter(session.robot_ids, self.colours, config.field)
+        self._writer = FrameWriter(
+            session.robot_ids, self.colours, config.field, config.ball.diameter_m / 2.0
+        )
         # (yellowteam, number) -> (team, robot id) of every robot of a remote team
         self._remote_robots = {
             (self.colours.colour_of(team_of(rid)) == YELLOW, Colours.number(rid)): (
@@ -131,7 +149,16 @@ class Server:
         }
         self._lateness_s: list[float] = []
         self._wall_s = 0.0
-        self.stats = {"frames": 0, "frames_resent": 0, "referee_commands": 0, "rounds": 0}
+        self.stats = {
+            "frames": 0,
+            "frames_resent": 0,
+            "referee_commands": 0,
+            "rounds": 0,
+            "placements": 0,
+            "placements_repeated": 0,
+            "commands_clipped": 0,
+        }
+        self._placed: set[str] = set()  # the teams that placed in the last transition
         self._tick_s = 0.0  # wall time in Match.step
         self._tick_cpu_s = 0.0  # processor time in Match.step
         self._cpu_s = 0.0  # processor time of serving
@@ -246,6 +273,7 @@ class Server:
         if self._transition is None:
             commands, self._pending = self._pending, {}
         self._ready.clear()
+        self._commanded.clear()
         t0, cpu0 = self.clock(), self.cpu_clock()
         events = self.session.step(commands)
         self._tick_s += self.clock() - t0
@@ -263,8 +291,13 @@ class Server:
 
     def _frame_bytes(self) -> bytes:
         s = self.session
-        if self.options.truth:
+        if self.options.vision_model == EXACT:
             return self._writer.truth(s.ticks, s.snapshot, s.score)
+        seen = s.detections.robot_seen.tolist()
+        for team in self._in_frame:  # the robots a team's answer covers: those in the frame
+            self._in_frame[team] = frozenset(
+                rid for rid, k in zip(s.robot_ids, seen, strict=True) if k and team_of(rid) == team
+            )
         return self._writer.camera(s.ticks, s.detections, s.estimate, s.score)
 
     # --- input --------------------------------------------------------------------------------
@@ -298,6 +331,18 @@ class Server:
         found = self._team_robot(yellow, number)
         return None if found is None else found[1]
 
+    def _robot_poses(
+        self, places: Iterable[codec.RobotPlace]
+    ) -> dict[str, tuple[float, float, float]]:
+        """The poses of a placement or replacement by robot id (headings wrapped to (-pi, pi]);
+        robots not of a remote team left out (counted)."""
+        robots = {}
+        for r in places:
+            rid = self._robot(r.yellow, r.number)
+            if rid is not None:
+                robots[rid] = (r.x, r.y, wrap_heading(r.theta))
+        return robots
+
     def _on_packet(self, data: bytes) -> None:
         decoded = codec.decode_packet(data)
         if isinstance(decoded, Rejected):
@@ -308,12 +353,17 @@ class Server:
         radius, top = self._wheel_radius, self._max_wheel_mps
         for c in decoded.commands:
             found = self._team_robot(c.yellow, c.number)
-            if found is not None:  # within the wheels' limit: Match.step refuses more
+            if found is not None:  # clipped to the wheels' limit (counted): Match.step refuses more
                 team, rid = found
-                left = min(max(c.left_rad_s * radius, -top), top)
-                right = min(max(c.right_rad_s * radius, -top), top)
+                left, right = c.left_rad_s * radius, c.right_rad_s * radius
+                if not (-top <= left <= top and -top <= right <= top):
+                    self.stats["commands_clipped"] += 1
+                    left, right = min(max(left, -top), top), min(max(right, -top), top)
                 self._pending[rid] = WheelSpeeds(left, right)
-                self._ready.add(team)
+                self._commanded.add(rid)
+                self._known.add(rid)
+                if self._commanded >= self._known & self._in_frame[team]:
+                    self._ready.add(team)
         if decoded.has_replacement:
             self._replacements.append(decoded)
 
@@ -330,14 +380,13 @@ class Server:
             return
         self._last_heard[team] = self.clock()
         if self._transition is None:
-            self.rejections.add(codec.PLACEMENT_REFUSED, "no restart is waiting for placements")
+            if team in self._placed:  # again after its transition: it has not read GAME_ON yet
+                self.stats["placements_repeated"] += 1
+            else:
+                self.rejections.add(codec.PLACEMENT_REFUSED, "no restart is waiting for placements")
             return
-        robots = {}
-        for r in decoded.robots:
-            rid = self._robot(r.yellow, r.number)
-            if rid is not None:
-                robots[rid] = (r.x, r.y, r.theta)
-        self._transition.placements[team] = robots
+        self.stats["placements"] += 1  # within a transition the last one counts
+        self._transition.placements[team] = self._robot_poses(decoded.robots)
 
     def _replace(self, packet: codec.DecodedPacket) -> None:
         """A ``Packet.replace``: honoured only where the referee runs no restarts."""
@@ -346,11 +395,7 @@ class Server:
                 codec.REPLACE_REFUSED, "the referee alone places robots and ball in this match"
             )
             return
-        robots = {}
-        for r in packet.robots:
-            rid = self._robot(r.yellow, r.number)
-            if rid is not None:
-                robots[rid] = (r.x, r.y, r.theta)
+        robots = self._robot_poses(packet.robots)
         ball = packet.ball
         if not robots and ball is None:
             return
@@ -381,6 +426,7 @@ class Server:
 
     def _begin_transition(self, kind: str, team: str | None) -> None:
         self._end_transition(apply=False)  # a restart during a transition supersedes it
+        self._placed = set()
         overrides = self.session.overrides
         saved = {rid: overrides[rid] for rid in self.session.robot_ids if rid in overrides}
         for rid in self.session.robot_ids:
@@ -411,26 +457,33 @@ class Server:
                     overrides[rid] = t.saved[rid]
                 else:
                     del overrides[rid]
+        self._placed = set(t.placements)
         if apply:
+            applied: dict[str, tuple[float, float, float]] = {}  # the placements used so far
             for team in self.options.remote:
-                self._team_placement(t, team)
+                applied.update(self._team_placement(t, team, applied))
             # robots not commanded during the transition stand until their team commands them
             holds: dict[str, Command] = {
                 rid: HOLD for rid in self.session.robot_ids if team_of(rid) in self.options.remote
             }
             self._pending = {**holds, **self._pending}
 
-    def _team_placement(self, t: _Transition, team: str) -> None:
-        """Use ``team``'s placement if legal, else keep the referee's formation; an event."""
+    def _team_placement(
+        self, t: _Transition, team: str, applied: Mapping[str, tuple[float, float, float]]
+    ) -> Mapping[str, tuple[float, float, float]]:
+        """Use ``team``'s placement if legal (judged with the placements ``applied`` already
+        standing for their robots), else keep the referee's formation; an event. The poses
+        used (none when the formation stays)."""
         s = self.session
         robots = t.placements.get(team)
+        used: Mapping[str, tuple[float, float, float]] = {}
         if robots is None:
             detail = {"source": "referee", "reason": "no placement from the team"}
         else:
             snap = s.snapshot
             formation = Placement(
                 {
-                    rid: tuple(p)
+                    rid: applied.get(rid, tuple(p))
                     for rid, p in zip(snap.robot_ids, snap.robot_pose.tolist(), strict=True)
                 },
                 tuple(snap.ball_position.tolist()),
@@ -440,9 +493,11 @@ class Server:
                 detail = {"source": "referee", "reason": "; ".join(problems)}
             else:
                 s.place(robots, None)
+                used = robots
                 detail = {"source": "team", "reason": "legal"}
         detail["restart"] = t.kind
         s.record(Event(s.t_s, EventKind.PLACEMENT, team, detail))
+        return used
 
     # --- figures ------------------------------------------------------------------------------
     def network(self) -> dict[str, Any]:
