@@ -63,6 +63,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     args = p.parse_args(argv)
     if args.seconds <= 0 or args.fps <= 0 or args.width <= 0 or args.width % 2:
         p.error("--seconds and --fps must be positive, --width positive and even")
+    if args.keep:  # checked before the benchmark runs, as every command's outputs are
+        from mirosot_sim.cli.outputs import Output, check_outputs
+
+        check_outputs([Output("--keep", args.keep)], [("--scenario", args.scenario)])
     return args
 
 

@@ -165,10 +165,7 @@ def run(args: argparse.Namespace) -> int:
 
     baseline = load_baseline(args.baseline) if args.baseline else None  # bad file: exit 2 now
     _check_report_args(args)
-    if args.save_baseline:
-        from mirosot_sim.cli.outputs import check_output_file
-
-        check_output_file(args.save_baseline, "--save-baseline")
+    check_outputs(args)
     executor = make_executor(args)
     report = run_batch(
         args.scenarios,
@@ -212,19 +209,39 @@ def run(args: argparse.Namespace) -> int:
 
 def _check_report_args(args: argparse.Namespace) -> None:
     """``--videos-of`` needs ``--report`` and the render extra; the report's folder must exist."""
-    from pathlib import Path
-
     if args.videos_of != "none" and not args.report:
         raise InputError("--videos-of needs --report", source="<command line>", key="--videos-of")
-    if args.report and not Path(args.report).resolve().parent.is_dir():
-        raise InputError(
-            "the report's directory does not exist", source=args.report, key="--report"
-        )
     if args.videos_of != "none":
         from mirosot_sim.render import backend
 
         backend.pygame("--videos-of")
         backend.av("--videos-of")
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every path the batch writes (OUT, its results.jsonl and summary.json, the report and its
+    videos/, the saved baseline), checked before the first match: writable, none another of
+    them or an input (a scenario, a config, the baseline); see :mod:`mirosot_sim.cli.outputs`."""
+    from pathlib import Path
+
+    from mirosot_sim.batch.report import VIDEOS_DIR
+    from mirosot_sim.batch.results import RESULTS_NAME, SUMMARY_NAME
+    from mirosot_sim.cli.outputs import Output
+    from mirosot_sim.cli.outputs import check_outputs as check
+    from mirosot_sim.cli.run import input_files
+
+    out = Path(args.out)
+    outputs = [
+        Output("--out", str(out), directory=True),
+        Output("--out", str(out / RESULTS_NAME)),
+        Output("--out", str(out / SUMMARY_NAME)),
+        Output("--report", args.report or ""),
+        Output("--save-baseline", args.save_baseline or ""),
+    ]
+    if args.report and args.videos_of != "none":
+        folder = Path(args.report).parent / VIDEOS_DIR
+        outputs.append(Output("--videos-of", str(folder), directory=True))
+    check(outputs, [*input_files(args), ("--baseline", args.baseline or "")])
 
 
 def _write_report(args: argparse.Namespace, report: Any, baseline: Any, comparison: Any) -> None:

@@ -1,17 +1,22 @@
 """Output paths checked before a command does its work: every file or directory a command will
-write (``--video``, ``--frames``, ``--trace``, ``--plot``, ``--save-baseline``, ``--out``) is
-checked for writability before the first tick, so that a bad path is one line and exit status
-2 at once, not a traceback after the whole match was played.
+write (``--video``, ``--frames``, ``--trace``, ``--plot``, ``--save-baseline``, ``--out`` and the
+files in it, ``--report`` and its ``videos/``, ``bench video --keep``) is checked before the
+first tick by :func:`check_outputs`, so that a bad path is one line and exit status 2 at once,
+not a traceback (or a lost file) after the whole match or batch was played.
 
 A path that exists and is not a regular file (a FIFO, a device, a socket) is never written or
 replaced; a directory where a file is wanted is refused; the directory that will hold a new
-file must exist and be writable (outputs are written beside their target and renamed).
+file must exist and be writable (outputs are written beside their target and renamed). No
+output may be another output of the same run, nor one of its inputs (the scenario, a config, a
+baseline): the same file by name, by a symbolic link or by a hard link.
 """
 
 from __future__ import annotations
 
 import os
 import stat
+from collections.abc import Iterable
+from dataclasses import dataclass
 from pathlib import Path
 
 from mirosot_sim.errors import InputError
@@ -85,3 +90,62 @@ def check_output_dir(path: str, key: str) -> None:
     if not ancestor.is_dir():
         raise _bad(key, path, f"{str(ancestor)!r} is not a directory")
     _check_parent(ancestor, key, path)
+
+
+@dataclass(frozen=True)
+class Output:
+    """A path a command will write: ``key`` is the option that named it (or that implies it,
+    e.g. ``--out`` for ``OUT/results.jsonl``); ``directory`` for a folder of files."""
+
+    key: str
+    path: str
+    directory: bool = False
+
+
+def _identities(path: str) -> set[tuple[object, ...]]:
+    """What makes two paths one file: the resolved name, and the inode when it exists."""
+    ids: set[tuple[object, ...]] = {("name", os.path.realpath(path))}
+    try:
+        st = os.stat(path)
+    except OSError:
+        return ids
+    ids.add(("inode", st.st_dev, st.st_ino))
+    return ids
+
+
+def _made_later(path: str, made: set[str]) -> bool:
+    parent = os.path.dirname(os.path.realpath(path))
+    return parent in made and not os.path.isdir(parent)
+
+
+def check_outputs(outputs: Iterable[Output], inputs: Iterable[tuple[str, str]] = ()) -> None:
+    """Every output of a run checked before it starts: each can be written
+    (:func:`check_output_file`, :func:`check_output_dir`), no two are one file, and none is
+    one of ``inputs`` (``(key, path)`` pairs: what the run reads). InputError naming the
+    option and the path, else nothing."""
+    listed = [o for o in outputs if o.path]
+    made = {os.path.realpath(o.path) for o in listed if o.directory}
+    for o in listed:
+        if o.directory:
+            check_output_dir(o.path, o.key)
+        elif not os.path.exists(o.path) and _made_later(o.path, made):
+            continue  # a file in a folder the run makes: the folder's check stands for it
+        else:
+            check_output_file(o.path, o.key)
+    seen: list[tuple[set[tuple[object, ...]], Output]] = []
+    for o in listed:
+        ids = _identities(o.path)
+        for other_ids, other in seen:
+            if ids & other_ids:
+                also = other.key if other.key != o.key else f"{other.key} ({other.path})"
+                raise _bad(o.key, o.path, f"is also the run's {also} output: one file each")
+        seen.append((ids, o))
+    for key, path in inputs:
+        if not path:
+            continue
+        ids = _identities(path)
+        for other_ids, o in seen:
+            if ids & other_ids:
+                raise _bad(
+                    o.key, o.path, f"is the run's {key} input {path}: an output never replaces it"
+                )

@@ -155,13 +155,13 @@ def check_arguments(args: argparse.Namespace) -> None:
     if args.samples is not None and not lo <= args.samples <= hi:
         raise _bad("--samples", f"must be from {lo} to {hi}, got {args.samples}")
     if args.plot:
-        from mirosot_sim.cli.outputs import check_output_file
+        from mirosot_sim.cli.outputs import Output, check_outputs
 
         if not args.plot.lower().endswith(PLOT_SUFFIXES):
             raise _bad(
                 "--plot", f"{args.plot}: the name must end in one of {' '.join(PLOT_SUFFIXES)}"
             )
-        check_output_file(args.plot, "--plot")
+        check_outputs([Output("--plot", args.plot)], [("--config", args.config or "")])
 
 
 def run(args: argparse.Namespace) -> int:

@@ -214,15 +214,31 @@ def restart_reason(events: list[dict[str, Any]], i: int) -> str:
 
 
 def check_outputs(args: argparse.Namespace) -> None:
-    """Every path the run will write, checked before the match (see :mod:`.outputs`)."""
-    from mirosot_sim.cli.outputs import check_output_dir, check_output_file
+    """Every path the run (or serve) will write, checked before the match: writable, none
+    another output or one of its input files (see :mod:`.outputs`)."""
+    from mirosot_sim.cli.outputs import Output
+    from mirosot_sim.cli.outputs import check_outputs as check
 
-    if args.trace:
-        check_output_file(args.trace, "--trace")
-    if getattr(args, "video", None):
-        check_output_file(args.video, "--video")
-    if getattr(args, "frames", None):
-        check_output_dir(args.frames, "--frames")
+    outputs = [
+        Output("--trace", args.trace or ""),
+        Output("--video", getattr(args, "video", None) or ""),
+        Output("--frames", getattr(args, "frames", None) or "", directory=True),
+    ]
+    check(outputs, input_files(args))
+
+
+def input_files(args: argparse.Namespace) -> list[tuple[str, str]]:
+    """The files a run reads, by the option (or argument) naming them."""
+    inputs = [("SCENARIO", str(s)) for s in _as_list(getattr(args, "scenario", None))]
+    inputs += [("SCENARIO", str(s)) for s in _as_list(getattr(args, "scenarios", None))]
+    inputs += [("--config", str(c)) for c in _as_list(getattr(args, "config", None))]
+    return inputs
+
+
+def _as_list(value: Any) -> list[Any]:
+    if value is None:
+        return []
+    return list(value) if isinstance(value, (list, tuple)) else [value]
 
 
 def _print_summary(result: Any, skid: SkidTally | None = None) -> None:

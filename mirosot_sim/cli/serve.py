@@ -14,7 +14,12 @@ import sys
 from typing import Any
 
 from mirosot_sim.cli.argtypes import number
-from mirosot_sim.cli.run import _print_summary, add_match_arguments, output_observers
+from mirosot_sim.cli.run import (
+    _print_summary,
+    add_match_arguments,
+    check_outputs,
+    output_observers,
+)
 from mirosot_sim.errors import InputError
 
 TEAMS = ("home", "away")
@@ -120,6 +125,7 @@ def _teams(text: str) -> tuple[str, ...]:
 
 
 def serve(args: argparse.Namespace) -> int:
+    check_outputs(args)
     try:
         from mirosot_sim.net.run import serve_scenario
     except ModuleNotFoundError as exc:
