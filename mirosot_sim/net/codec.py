@@ -4,8 +4,10 @@ Outgoing (:func:`encode_environment`, :func:`encode_referee`): SI values in, byt
 datagram under :data:`MAX_DATAGRAM_BYTES` (the league's clients read into a 1024-byte buffer).
 Incoming (:func:`decode_packet`, :func:`decode_placement`): bytes in, frozen values out, or a
 :class:`Rejected` naming the reason (one of :data:`REASONS`). Decoding checks what the bytes
-alone can tell: size, wire format, finite numbers. Whose robot a command is for is the
-server's business (it knows the teams).
+alone can tell: size, wire format, no field the message does not have at any depth (a field of
+another message's bytes is never taken for one of ours), what the message needs (a placement's
+colour), finite numbers; the other port's message is told apart (``wrong_port``). Whose robot a
+command is for, and whether a replacement is inside the world, is the server's business.
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ RECEIVE_BUFFER_BYTES = 65536
 OVERSIZED = "oversized"
 MALFORMED = "malformed"
 NON_FINITE = "non_finite"
+WRONG_PORT = "wrong_port"  # the other port's message: a placement on the commands port, ...
+OUTSIDE_WORLD = "outside_world"  # a replacement off the field or faster than the physics allows
 UNKNOWN_ROBOT = "unknown_robot"
 OTHER_COLOUR = "other_colour"
 REPLACE_REFUSED = "replace_refused"
@@ -40,6 +44,8 @@ REASONS = (
     OVERSIZED,
     MALFORMED,
     NON_FINITE,
+    WRONG_PORT,
+    OUTSIDE_WORLD,
     UNKNOWN_ROBOT,
     OTHER_COLOUR,
     REPLACE_REFUSED,
@@ -125,25 +131,50 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
+def _strict(message: Any) -> bool:
+    """No field ``message`` does not have, at any depth (proto2 keeps those, and enum values
+    out of range, as unknown fields)."""
+    if len(UnknownFieldSet(message)):
+        return False
+    for fd, value in message.ListFields():
+        if fd.message_type is not None:
+            items = value if fd.is_repeated else (value,)
+            if not all(_strict(v) for v in items):
+                return False
+    return True
+
+
 def _parse(cls: Any, data: bytes) -> Any:
     """The message in ``data``, or a :class:`Rejected` (also for bytes that parse but carry
-    none of the message's fields, or fields it does not have: another message's bytes)."""
+    none of the message's fields, or fields it does not have at any depth: another message's
+    bytes)."""
     if len(data) >= MAX_DATAGRAM_BYTES:
         return Rejected(OVERSIZED, f"{len(data)} bytes")
     try:
         message = cls.FromString(data)
     except (DecodeError, RuntimeWarning, ValueError) as exc:
         return Rejected(MALFORMED, type(exc).__name__)
-    if len(UnknownFieldSet(message)) or not message.ListFields():
+    if not message.ListFields() or not _strict(message):
         return Rejected(MALFORMED, "no field of the message")  # bytes of some other message
     return message
+
+
+def _other_port(rejected: Rejected, data: bytes, other: Any, what: str) -> Rejected:
+    """``rejected``, or ``wrong_port`` when the bytes are the other port's message."""
+    if rejected.reason != MALFORMED:
+        return rejected
+    message = _parse(other, data)
+    if isinstance(message, Rejected):
+        return rejected
+    return Rejected(WRONG_PORT, what)
 
 
 def decode_packet(data: bytes) -> DecodedPacket | Rejected:
     """A team's ``Packet``: its wheel commands and replacement (non-finite items rejected)."""
     packet = _parse(messages.Packet, data)
     if isinstance(packet, Rejected):
-        return packet
+        placement = "a placement (VSSRef_Placement) on the commands port"
+        return _other_port(packet, data, messages.VSSRef_Placement, placement)
     rejected: list[Rejected] = []
     commands = []
     isfinite = math.isfinite
@@ -181,13 +212,15 @@ def _replacement(
 
 
 def decode_placement(data: bytes) -> DecodedPlacement | Rejected:
-    """A team's ``VSSRef_Placement`` (its colour and robot poses; non-finite poses rejected)."""
+    """A team's ``VSSRef_Placement`` (its colour, which must be on the wire, and robot poses;
+    non-finite poses rejected)."""
     placement = _parse(messages.VSSRef_Placement, data)
     if isinstance(placement, Rejected):
-        return placement
+        packet = "a simulator Packet (commands, replacement) on the placement port"
+        return _other_port(placement, data, messages.Packet, packet)
     world = placement.world
     colour = {messages.COLOR["BLUE"]: BLUE, messages.COLOR["YELLOW"]: YELLOW}.get(world.teamColor)
-    if colour is None:
+    if colour is None or not world.HasField("teamColor"):  # blue is 0: absent is no colour
         return Rejected(MALFORMED, "placement without a team colour")
     yellow = colour == YELLOW
     robots, rejected = [], []

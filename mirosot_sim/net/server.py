@@ -35,6 +35,7 @@ from typing import Any
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.formations import Placement
 from mirosot_sim.net import codec
+from mirosot_sim.field import Field
 from mirosot_sim.net.codec import FOUL_OF_EVENT, QUADRANT_OF_QUARTER, Rejected
 from mirosot_sim.net.colours import YELLOW, Colours
 from mirosot_sim.net.endpoints import COMMANDS, Endpoints
@@ -42,7 +43,7 @@ from mirosot_sim.net.frames import FrameWriter
 from mirosot_sim.net.placement import placement_problems
 from mirosot_sim.net.rejections import Rejections
 from mirosot_sim.net.session import MatchSession
-from mirosot_sim.strategy.commands import Command, Hold, WheelSpeeds
+from mirosot_sim.strategy.commands import Command, CommandLimits, Hold, WheelSpeeds
 from mirosot_sim.teams import BALL_ID, team_of
 
 HOLD = Hold()
@@ -111,6 +112,11 @@ class Server:
         self._replace_allowed = not (
             rules.kickoff or rules.free_ball or rules.goal_kick or rules.penalty_kick
         )
+        # a replacement stays inside the walls, its ball no faster than a robot can hit it
+        self._field = Field(config.field)
+        self._robot_size = config.robot.size_m
+        self._ball_radius = config.ball.diameter_m / 2.0
+        self._top_ball_mps = CommandLimits.of(config).ball_speed_mps
         self._pending: dict[str, Command] = {}
         self._ready: set[str] = set()  # the remote teams heard from since the last round
         self._remote = frozenset(options.remote)
@@ -349,9 +355,17 @@ class Server:
         robots = {}
         for r in packet.robots:
             rid = self._robot(r.yellow, r.number)
-            if rid is not None:
+            if rid is None:
+                continue
+            reach = 0.5 * self._robot_size * (abs(math.cos(r.theta)) + abs(math.sin(r.theta)))
+            if self._field.contains(r.x, r.y, reach):
                 robots[rid] = (r.x, r.y, r.theta)
+            else:
+                where = f"({r.x:.3g}, {r.y:.3g}) m"
+                self.rejections.add(codec.OUTSIDE_WORLD, f"{rid} at {where}, not inside the walls")
         ball = packet.ball
+        if ball is not None and not self._ball_in_world(ball):
+            ball = None
         if not robots and ball is None:
             return
         ball_row = None if ball is None else (ball.x, ball.y, ball.vx, ball.vy)
@@ -360,6 +374,23 @@ class Server:
         if ball_row is not None:
             detail[BALL_ID] = list(ball_row)
         self.session.record(Event(self.session.t_s, EventKind.REPLACEMENT, None, detail))
+
+    def _ball_in_world(self, ball: codec.BallPlace) -> bool:
+        """Whether a replacement's ball is inside the walls and no faster than a hit (else
+        counted as ``outside_world``)."""
+        if not self._field.contains(ball.x, ball.y, self._ball_radius):
+            where = f"({ball.x:.3g}, {ball.y:.3g}) m"
+            self.rejections.add(codec.OUTSIDE_WORLD, f"ball at {where}, not inside the walls")
+            return False
+        speed = math.hypot(ball.vx, ball.vy)
+        if speed > self._top_ball_mps:
+            self.rejections.add(
+                codec.OUTSIDE_WORLD,
+                f"ball at {speed:.3g} m/s, faster than a robot can hit it "
+                f"({self._top_ball_mps:g} m/s)",
+            )
+            return False
+        return True
 
     # --- the referee --------------------------------------------------------------------------
     def _send_referee(self, foul: str, colour: str | None, quadrant: int = 0) -> None:
