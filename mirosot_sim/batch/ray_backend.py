@@ -4,8 +4,12 @@
 address starts a local Ray for the batch (``--jobs`` CPUs, no dashboard) and shuts it down at
 the end. When the calling process has already called ``ray.init`` that Ray is used as it is and
 left running. Tasks run :func:`mirosot_sim.batch.worker.play_job` with one CPU each and no
-retries (a retried match would play the same result again, and a crash is a result: the task is
-recorded as failed with Ray's error). ``--jobs`` also caps the tasks in flight.
+retries by Ray: a task whose worker process died (killed from outside, a node lost) is submitted
+again once by the driver, as the local backend plays such a match again; when it dies again it
+is recorded as failed with Ray's error and marked ``lost``, so that ``--resume`` plays it again.
+``--jobs`` also caps the tasks in flight. An address given with ``--ray-address`` is tried
+first (a TCP connection within ``CONNECT_TIMEOUT_S``): nothing listening there is bad input,
+named, at once, where ``ray.init`` would wait for ever.
 
 Workers load each scenario from its path, like local workers: on a cluster of several machines
 the scenario and config files (and the strategies' packages) must be at the same paths on every
@@ -25,10 +29,12 @@ Ray is imported here only, when the backend runs.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import signal
+import socket
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 from mirosot_sim.batch.jobs import Job
@@ -39,6 +45,41 @@ from mirosot_sim.errors import InputError
 INSTALL_HINT = "pip install 'mirosot-sim[ray]'"
 #: How often (s) the driver looks up from waiting for tasks (a stop signal is handled then).
 POLL_S = 0.25
+#: How long (s) an address given with ``--ray-address`` may take to accept a TCP connection.
+CONNECT_TIMEOUT_S = 5.0
+#: Ray's default ports of a cluster's head: the GCS (``host``) and the Ray client (``ray://``).
+DEFAULT_GCS_PORT, DEFAULT_CLIENT_PORT = 6379, 10001
+
+
+def check_reachable(address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    """InputError naming ``address`` when nothing accepts a TCP connection there (``auto``,
+    which Ray looks up itself, is not tried)."""
+    if address == "auto":
+        return
+    client = address.startswith("ray://")
+    rest = address.removeprefix("ray://")
+    host, _, port_text = rest.rpartition(":") if ":" in rest else (rest, "", "")
+    try:
+        port = (
+            int(port_text) if port_text else (DEFAULT_CLIENT_PORT if client else DEFAULT_GCS_PORT)
+        )
+    except ValueError:
+        raise InputError(
+            f"{address!r} is not HOST:PORT, ray://HOST:PORT or auto",
+            source="<command line>",
+            key="--ray-address",
+        ) from None
+    try:
+        with socket.create_connection((host.strip("[]") or "127.0.0.1", port), timeout_s):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise InputError(
+            f"nothing answers at {address} ({reason} within {timeout_s:g} s): is the Ray "
+            "cluster up there? (ray start --head)",
+            source="<command line>",
+            key="--ray-address",
+        ) from None
 
 
 def _stop_handlers() -> dict[int, Any]:
@@ -82,6 +123,8 @@ class RayExecutor:
             return False
         kwargs: dict[str, Any] = {"logging_level": logging.WARNING}
         handlers = _stop_handlers()
+        if self.address:
+            check_reachable(self.address)
         try:
             if self.address:
                 ray.init(address=self.address, **kwargs)
@@ -102,6 +145,7 @@ class RayExecutor:
         ray = import_ray()
         started_here = self._init(ray)
         in_flight: dict[Any, Job] = {}
+        tried_again: set[tuple[str, int]] = set()
         try:
             task = ray.remote(num_cpus=1, max_retries=0)(play_job)
             queue = list(reversed(jobs))
@@ -117,12 +161,25 @@ class RayExecutor:
                     try:
                         record: Record = ray.get(ref)
                     except Exception as exc:  # the task's worker died, or Ray failed it
+                        if job.key not in tried_again:  # once more, as the local backend does
+                            tried_again.add(job.key)
+                            queue.append(job)
+                            continue
                         text = str(exc).strip().splitlines()
                         detail = text[0] if text else ""
-                        record = failed_record(job, f"ray: {type(exc).__name__}: {detail}")
+                        error = f"ray: {type(exc).__name__}: {detail}"
+                        record = failed_record(job, error, lost=True)
                     yield record
         finally:
-            for ref in in_flight:  # interrupted: nobody will read these
-                ray.cancel(ref, force=True)
-            if started_here:
-                ray.shutdown()
+            _stop(ray, in_flight, started_here)
+
+
+def _stop(ray: Any, in_flight: Mapping[Any, Job], started_here: bool) -> None:
+    """Cancel the tasks nobody will read and shut down the Ray this batch started; whatever
+    Ray raises here is not the batch's (its results are written already)."""
+    for ref in in_flight:
+        with contextlib.suppress(Exception):  # a task that ended meanwhile, a Ray going down
+            ray.cancel(ref, force=True)
+    if started_here:
+        with contextlib.suppress(Exception):  # Ray failing to stop cleanly loses nothing of ours
+            ray.shutdown()

@@ -68,8 +68,11 @@ def record_from_result(job: Job, result: Mapping[str, Any]) -> Record:
     }
 
 
-def failed_record(job: Job, error: str, wall_time_s: float = 0.0) -> Record:
-    """A record for a match that produced no result (it raised, or its worker died)."""
+def failed_record(job: Job, error: str, wall_time_s: float = 0.0, *, lost: bool = False) -> Record:
+    """A record for a match that produced no result (it raised, or its worker died);
+    ``lost``: the process playing it was lost (killed from outside, a Ray node gone), not
+    ended by the match, so ``--resume`` plays it again (field ``lost``, absent otherwise)."""
+    extra: Record = {"lost": True} if lost else {}
     return {
         "scenario": job.scenario,
         "source": job.path,
@@ -87,6 +90,7 @@ def failed_record(job: Job, error: str, wall_time_s: float = 0.0) -> Record:
         "sim_time_s": None,
         "wall_time_s": round(wall_time_s, 4),
         "real_time_factor": None,
+        **extra,
     }
 
 

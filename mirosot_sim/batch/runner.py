@@ -4,7 +4,8 @@
 ``OUT/results.jsonl`` as its match finishes, then writes ``OUT/summary.json`` (see
 :mod:`.summary`; the same document serves as a baseline). With ``resume`` the records already in
 ``results.jsonl`` for the wanted (scenario, seed) pairs are kept (when the scenario's fingerprint
-is unchanged; failed matches included: a match is deterministic, it would fail again) and only
+is unchanged; failed matches included: a match is deterministic, it would fail again; but not a
+match whose worker was lost, killed from outside: ``lost``) and only
 the missing pairs are played; the file is checked line by line before any match is played, and
 a truncated last line from a killed batch and the stale rows (a changed fingerprint: they are
 played again) are dropped first, so the file never holds two rows for one (scenario, seed).
@@ -102,20 +103,26 @@ def _resume_records(path: Path, jobs: Sequence[Job]) -> _Resumed:
         last[record_key(rec)] = rec
     resumed = _Resumed({}, truncated)
     stale: dict[str, tuple[str, int]] = {}
+    lost: dict[str, int] = {}
     rows: list[Record] = []
     for key, rec in last.items():
         job = wanted.get(key)
         if job is None:
             rows.append(rec)  # not asked for: stays in the file
-        elif rec.get("fingerprint") == job.fingerprint:
+        elif rec.get("fingerprint") == job.fingerprint and not rec.get("lost"):
             resumed.kept[key] = rec
             rows.append(rec)
+        elif rec.get("lost"):
+            lost[job.scenario] = lost.get(job.scenario, 0) + 1
         else:
             what, n = stale.get(job.scenario, (_changed(rec, job), 0))
             stale[job.scenario] = (what, n + 1)
     resumed.notes = [
         f"resume: {name}: {what} since {n} result(s) were made; playing them again"
         for name, (what, n) in stale.items()
+    ] + [
+        f"resume: {name}: {n} match(es) lost their worker; playing them again"
+        for name, n in lost.items()
     ]
     data = path.read_bytes()
     if truncated or (data and not data.endswith(b"\n")) or len(rows) != len(records):
@@ -250,10 +257,8 @@ def run_batch(
     try:
         for _ in stream:
             pass
-    except KeyboardInterrupt as exc:
-        stream.close()
+    except KeyboardInterrupt as exc:  # summary.json first: whatever the executor's clean-up does
         bar.close()
-        writer.close()
         done = [r for j in jobs if (r := kept.get(j.key) or new.get(j.key)) is not None]
         info.update(played=len(new), kept=len(kept), interrupted=True)
         info["wall_time_s"] = round(time.perf_counter() - wall0, 3)

@@ -14,8 +14,8 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from mirosot_sim.cli.signals import EXIT_CLOSED_STDOUT, silence_stdout, stop_signals
-from mirosot_sim.errors import InputError, Interrupted
+from mirosot_sim.cli.signals import EXIT_CLOSED_STDOUT, received, silence_stdout, stop_signals
+from mirosot_sim.errors import InputError
 
 #: Sub-command modules, in the order ``--help`` lists them.
 COMMANDS = ("run", "serve", "batch", "plan", "validate", "bench")
@@ -64,11 +64,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"mirosot-sim: error: {exc.one_line()}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt as exc:  # Interrupted (a stop signal) is one too
-        name = exc.name if isinstance(exc, Interrupted) else "SIGINT"
-        print(f"mirosot-sim: interrupted ({name})", file=sys.stderr)
+        stop = received(exc)
+        print(f"mirosot-sim: interrupted ({stop.name})", file=sys.stderr)
         for note in getattr(exc, "__notes__", ()):
             print(f"mirosot-sim: {note}", file=sys.stderr)
-        return exc.exit_status if isinstance(exc, Interrupted) else EXIT_INTERRUPTED
+        return stop.exit_status
     except BrokenPipeError:
         silence_stdout()
         return EXIT_CLOSED_STDOUT

@@ -3,7 +3,8 @@
 A drop-in for FIRASim (vision, wheel commands) and VSSReferee (restarts, placements): see
 docs/network.md. Exit status: 0 when the match ended and every expectation passed, 1 when one
 failed or a remote team went silent (``--give-up-s``), 2 on bad input (a port in use, a bad
-address, a missing ``net`` extra), 130 on Ctrl-C (after printing the result so far).
+address, a missing ``net`` extra, an output path that cannot be written), 130 / 143 / 129 when
+stopped by SIGINT / SIGTERM / SIGHUP (after printing the result so far).
 """
 
 from __future__ import annotations
@@ -146,8 +147,11 @@ def serve(args: argparse.Namespace) -> int:
         print(f"mirosot-sim serve: {outcome.gave_up}", file=sys.stderr)
         return 1
     if outcome.interrupted:
-        print("mirosot-sim: interrupted", file=sys.stderr)
-        return 130
+        from mirosot_sim.cli.signals import received
+
+        stop = received()
+        print(f"mirosot-sim: interrupted ({stop.name})", file=sys.stderr)
+        return stop.exit_status
     if result.error is not None:  # a scenario team's strategy raised
         print(f"mirosot-sim: error: {result.error}", file=sys.stderr)
         return 1

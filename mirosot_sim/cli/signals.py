@@ -6,7 +6,10 @@ takes a few seconds at most), so that the same clean-up runs for each (a recordi
 finalised, a batch stops its workers and writes what it finished) and the command exits with
 128 + the signal's number: 130, 143, 129. A signal that the caller ignores (``nohup``, a
 background job of a shell without job control) stays ignored. The handlers of the caller are
-put back afterwards (tests call ``main`` in-process). A reader that closes the pipe
+put back afterwards (tests call ``main`` in-process). The signal is also remembered
+(:func:`received`), so that the exit status is right where a library turned the exception into
+a plain KeyboardInterrupt (Ray's ``wait`` does) or where a command caught it to print what it
+has (``serve``). A reader that closes the pipe
 (``plan --json | head``) ends the command quietly, exit status 141 (128 + SIGPIPE).
 """
 
@@ -21,7 +24,7 @@ from contextlib import contextmanager
 from types import FrameType
 from typing import Any
 
-from mirosot_sim.errors import SIGNAL_EXIT_BASE, interrupt
+from mirosot_sim.errors import SIGNAL_EXIT_BASE, Interrupted, interrupt
 
 #: The signals that stop a command.
 STOP_SIGNALS = tuple(
@@ -31,10 +34,28 @@ STOP_SIGNALS = tuple(
 EXIT_CLOSED_STDOUT = SIGNAL_EXIT_BASE + getattr(signal, "SIGPIPE", 13)
 
 
+class _Received:
+    """The stop signal the running command got, if any (set by the handler, cleared when a
+    command starts)."""
+
+    signal: Interrupted | None = None
+
+
+def received(exc: KeyboardInterrupt | None = None) -> Interrupted:
+    """The stop signal behind ``exc`` (or behind the command's stop): ``exc`` itself when it is
+    an :class:`Interrupted`, else the signal the handler saw, else SIGINT (a Ctrl-C that came
+    as a KeyboardInterrupt)."""
+    if isinstance(exc, Interrupted):
+        return exc
+    return _Received.signal or Interrupted(signal.SIGINT, "SIGINT")
+
+
 def _raise_interrupted(signum: int, frame: FrameType | None) -> None:
     for other in STOP_SIGNALS:  # the clean-up that follows is not cut short by a second one
         signal.signal(other, signal.SIG_IGN)
-    interrupt(signum, signal.Signals(signum).name)  # raises, now or where it is safe
+    name = signal.Signals(signum).name
+    _Received.signal = Interrupted(signum, name)
+    interrupt(signum, name)  # raises, now or where it is safe
 
 
 @contextmanager
@@ -44,6 +65,7 @@ def stop_signals() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    _Received.signal = None
     previous: dict[int, Any] = {}
     for signum in STOP_SIGNALS:
         if signal.getsignal(signum) is signal.SIG_IGN:

@@ -32,10 +32,10 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from mirosot_sim.field import Field
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.formations import Placement
 from mirosot_sim.net import codec
-from mirosot_sim.field import Field
 from mirosot_sim.net.codec import FOUL_OF_EVENT, QUADRANT_OF_QUARTER, Rejected
 from mirosot_sim.net.colours import YELLOW, Colours
 from mirosot_sim.net.endpoints import COMMANDS, Endpoints
