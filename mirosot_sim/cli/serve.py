@@ -26,6 +26,8 @@ from mirosot_sim.errors import InputError
 TEAMS = ("home", "away")
 DEFAULT_VISION = "224.0.0.1:10002"
 DEFAULT_REFEREE = "224.5.23.2:10003"
+#: ``--speed``'s range: from a frame every 17 s (slow motion) to 1000 times real time.
+SPEEDS = (0.001, 1000.0)
 
 
 def register(sub: Any) -> None:
@@ -100,10 +102,10 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--speed",
-        type=number("--speed", lo=0.0, lo_open=True),
+        type=number("--speed", lo=SPEEDS[0], hi=SPEEDS[1]),
         default=1.0,
         metavar="X",
-        help="real-time pacing: X times real time (default 1)",
+        help=f"real-time pacing: X times real time, {SPEEDS[0]:g} to {SPEEDS[1]:g} (default 1)",
     )
     p.add_argument(
         "--truth", action="store_true", help="send the exact state, not the camera's frame"

@@ -125,7 +125,12 @@ class ActionCodec:
         if action.__class__ is np.ndarray and action.ndim == 1 and action.dtype in _FLOATS:
             raw = action.tolist()  # the usual action: a float vector; its floats exactly
         else:
-            raw = np.asarray(action, dtype=np.float64).reshape(-1).tolist()
+            given = np.asarray(action)
+            if given.dtype.kind not in "biuf":  # complex (its imaginary part), text, objects
+                raise ValueError(
+                    f"a {self.level} action must be real numbers, got dtype {given.dtype}"
+                )
+            raw = given.astype(np.float64).reshape(-1).tolist()
         if len(raw) != self.block * len(robots):
             raise ValueError(
                 f"a {self.level} action has {self.block * len(robots)} entries, got {len(raw)}"

@@ -14,8 +14,15 @@ import gymnasium as gym
 import numpy as np
 
 from mirosot_sim.envs import layout as obs_layout
+from mirosot_sim.envs.copying import ReplayCopy
 from mirosot_sim.envs.rendering import FrameRenderer, check_render_mode, render_modes
-from mirosot_sim.envs.session import TEAMS, Session, options, resolve_scenario
+from mirosot_sim.envs.session import (
+    TEAMS,
+    Session,
+    check_render_width,
+    options,
+    resolve_scenario,
+)
 from mirosot_sim.envs.spaces import ActionBox
 from mirosot_sim.match.scenario import Scenario
 
@@ -23,7 +30,7 @@ from mirosot_sim.match.scenario import Scenario
 MATCH_SEEDS = 2**31 - 1
 
 
-class MiroSotEnv(gym.Env[np.ndarray, np.ndarray]):
+class MiroSotEnv(ReplayCopy, gym.Env[np.ndarray, np.ndarray]):
     """One team (``team``) of a MiroSot match acts; the other plays its scenario strategy or
     ``opponent``.
 
@@ -40,6 +47,8 @@ class MiroSotEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``max_episode_s``: truncate after this much simulated time (default None: never).
     - ``render_mode``: ``rgb_array`` or ``human`` (only where a display exists);
       ``render_width_px``: the frame's width (default 640).
+
+    ``pickle`` and ``copy.deepcopy`` give an env in the same state (:mod:`.copying`).
     """
 
     #: Gymnasium's class-level convention; each env sets its own copy with its frame rate.
@@ -60,9 +69,12 @@ class MiroSotEnv(gym.Env[np.ndarray, np.ndarray]):
         render_mode: str | None = None,
         render_width_px: int = 640,
     ) -> None:
+        kwargs = {k: v for k, v in locals().items() if k not in ("self", "scenario", "__class__")}
+        self._init_args = (scenario, kwargs)
         if team not in TEAMS:
             raise ValueError(f"team must be one of {', '.join(TEAMS)}; got {team!r}")
         opts = options(action, observation, reward, frame_skip, end_on_goal, max_episode_s)
+        render_width_px = check_render_width(render_width_px)
         self.team = team
         self.session = session = Session(
             resolve_scenario(scenario, opponent, (team,)), (team,), opts
@@ -88,7 +100,9 @@ class MiroSotEnv(gym.Env[np.ndarray, np.ndarray]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self.session.reset(int(self.np_random.integers(MATCH_SEEDS)))
+        match_seed = int(self.np_random.integers(MATCH_SEEDS))
+        self.session.reset(match_seed)
+        self._episode = (match_seed, [])
         if self.render_mode == "human":
             self.render()
         return self.session.observe(self.layout, self.team), self.session.info(self.team)
@@ -97,10 +111,26 @@ class MiroSotEnv(gym.Env[np.ndarray, np.ndarray]):
         session = self.session
         out = session.step(session.codecs[self.team].decode(action))
         reward = session.rewards[self.team].reward()
+        if self._episode is not None:  # for a copy (:mod:`.copying`)
+            self._episode[1].append(np.array(action, copy=True))
         if self.render_mode == "human":
             self.render()
         obs = session.observe(self.layout, self.team)
         return obs, reward, out.terminated, out.truncated, session.info(self.team)
+
+    def _replay(self, seed: int, actions: list[Any]) -> None:
+        session, codec = self.session, self.session.codecs[self.team]
+        session.reset(seed)
+        for action in actions:
+            session.step(codec.decode(action))
+            session.rewards[self.team].reward()
+        self._episode = (seed, list(actions))
+
+    def _copy_extra(self) -> Any:
+        return (self._np_random, self._np_random_seed)
+
+    def _restore(self, extra: Any) -> None:
+        self._np_random, self._np_random_seed = extra
 
     def render(self) -> np.ndarray | None:
         if self._frames is None:

@@ -22,9 +22,17 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils import parallel_to_aec
 from pettingzoo.utils.env import AECEnv
 
+from mirosot_sim.envs.copying import ReplayCopy
 from mirosot_sim.envs.rendering import FrameRenderer, check_render_mode, render_modes
-from mirosot_sim.envs.session import TEAMS, Session, options, resolve_scenario
+from mirosot_sim.envs.session import (
+    TEAMS,
+    Session,
+    check_render_width,
+    options,
+    resolve_scenario,
+)
 from mirosot_sim.envs.spaces import ActionBox
+from mirosot_sim.match.arguments import check_seed
 from mirosot_sim.match.scenario import Scenario
 from mirosot_sim.strategy.commands import Command
 from mirosot_sim.teams import team_of
@@ -32,8 +40,9 @@ from mirosot_sim.teams import team_of
 MATCH_SEEDS = 2**31 - 1
 
 
-class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[misc]
-    """The robots of ``teams`` as agents; the other options as for ``MiroSot-v0``."""
+class MiroSotParallelEnv(ReplayCopy, ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ignore[misc]
+    """The robots of ``teams`` as agents; the other options as for ``MiroSot-v0``; ``pickle``
+    and ``copy.deepcopy`` give an env in the same state (:mod:`.copying`)."""
 
     #: PettingZoo's class-level convention; each env sets its own copy with its frame rate.
     metadata: dict[str, Any] = {  # noqa: RUF012
@@ -58,10 +67,13 @@ class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ign
         render_mode: str | None = None,
         render_width_px: int = 640,
     ) -> None:
+        kwargs = {k: v for k, v in locals().items() if k not in ("self", "scenario", "__class__")}
+        self._init_args = (scenario, kwargs)
         teams = tuple(teams)
         if not teams or any(t not in TEAMS for t in teams):
             raise ValueError(f"teams must be some of {', '.join(TEAMS)}; got {teams!r}")
         opts = options(action, observation, reward, frame_skip, end_on_goal, max_episode_s)
+        render_width_px = check_render_width(render_width_px)
         self.session = session = Session(resolve_scenario(scenario, opponent, teams), teams, opts)
         self.possible_agents = [r for r in session.robot_ids if team_of(r) in session.external]
         if not self.possible_agents:
@@ -100,8 +112,10 @@ class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ign
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
         if seed is not None or self._rng is None:
-            self._rng = np.random.default_rng(seed)
-        self.session.reset(int(self._rng.integers(MATCH_SEEDS)))
+            self._rng = np.random.default_rng(None if seed is None else check_seed(seed))
+        match_seed = int(self._rng.integers(MATCH_SEEDS))
+        self.session.reset(match_seed)
+        self._episode = (match_seed, [])
         self.agents = list(self.possible_agents)
         if self.render_mode == "human":
             self.render()
@@ -124,6 +138,8 @@ class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ign
             commands.update(session.codecs[self._team[rid]].decode(a, (rid,)))
         out = session.step(commands)
         team_reward = {t: r.reward() for t, r in session.rewards.items()}
+        if self._episode is not None:  # for a copy (:mod:`.copying`)
+            self._episode[1].append({rid: np.array(a, copy=True) for rid, a in actions.items()})
         agents = self.agents
         rewards = {rid: team_reward[self._team[rid]] for rid in agents}
         terminated = dict.fromkeys(agents, out.terminated)
@@ -134,6 +150,19 @@ class MiroSotParallelEnv(ParallelEnv[str, np.ndarray, np.ndarray]):  # type: ign
         if self.render_mode == "human":
             self.render()
         return obs, rewards, terminated, truncated, infos
+
+    def _replay(self, seed: int, actions: list[Any]) -> None:
+        self.session.reset(seed)
+        self._episode = (seed, [])
+        self.agents = list(self.possible_agents)
+        for given in actions:
+            self.step(given)
+
+    def _copy_extra(self) -> Any:
+        return (self._rng, list(self.agents))
+
+    def _restore(self, extra: Any) -> None:
+        self._rng, self.agents = extra[0], list(extra[1])
 
     def _observations(self) -> dict[str, np.ndarray]:
         session, team = self.session, self._team

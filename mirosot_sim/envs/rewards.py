@@ -21,6 +21,7 @@ metres and seconds inside.
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Iterable, Mapping, Sequence
 
 from mirosot_sim.config import Config
@@ -45,9 +46,9 @@ def check_weights(weights: Mapping[str, float] | None) -> dict[str, float]:
     out = dict(DEFAULT_WEIGHTS if weights is None else weights)
     for name, w in out.items():
         if name not in TERMS:
-            raise ValueError(f"unknown reward term {name!r}; terms: {', '.join(TERMS)}")
-        if not isinstance(w, int | float) or isinstance(w, bool) or not math.isfinite(w):
-            raise ValueError(f"reward weight {name!r} must be a finite number, got {w!r}")
+            raise ValueError(f"reward: unknown reward term {name!r}; terms: {', '.join(TERMS)}")
+        if not isinstance(w, numbers.Real) or isinstance(w, bool) or not math.isfinite(w):
+            raise ValueError(f"reward: the weight of {name!r} must be a finite number, got {w!r}")
     return {k: float(v) for k, v in out.items()}
 
 

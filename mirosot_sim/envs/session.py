@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
+import operator
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -94,18 +96,55 @@ def options(
     end_on_goal: bool = True,
     max_episode_s: float | None = None,
 ) -> Options:
-    """Check the shared options (ValueError naming the bad one)."""
+    """Check the shared options (ValueError naming the bad one; a whole number may be any
+    integer type, numpy's too, and a flag a bool, numpy's too: nothing is taken loosely)."""
     if observation not in OBSERVATIONS:
         raise ValueError(
             f"observation must be one of {', '.join(OBSERVATIONS)}; got {observation!r}"
         )
-    if isinstance(frame_skip, bool) or not isinstance(frame_skip, int) or frame_skip < 1:
+    if not _whole(frame_skip) or frame_skip < 1:
         raise ValueError(f"frame_skip must be a whole number >= 1, got {frame_skip!r}")
-    if max_episode_s is not None and not (math.isfinite(max_episode_s) and max_episode_s > 0):
-        raise ValueError(f"max_episode_s must be > 0, got {max_episode_s!r}")
+    if max_episode_s is not None and not (
+        _real(max_episode_s) and math.isfinite(max_episode_s) and max_episode_s > 0
+    ):
+        raise ValueError(f"max_episode_s must be a number > 0 or None, got {max_episode_s!r}")
+    if not isinstance(end_on_goal, bool | np.bool_):
+        raise ValueError(f"end_on_goal must be True or False, got {end_on_goal!r}")
+    if reward is not None and not isinstance(reward, Mapping):
+        raise ValueError(
+            f"reward must map term names to weights, e.g. {{'goal': 1.0}}; got {reward!r}"
+        )
     return Options(
-        action, observation, check_weights(reward), frame_skip, end_on_goal, max_episode_s
+        action,
+        observation,
+        check_weights(reward),
+        int(frame_skip),
+        bool(end_on_goal),
+        None if max_episode_s is None else float(max_episode_s),
     )
+
+
+def _whole(value: object) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
+
+
+def _real(value: object) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+
+
+#: ``render_width_px``: the frame's width in pixels, within these (both included).
+RENDER_WIDTHS_PX = (32, 8192)
+
+
+def check_render_width(width_px: object) -> int:
+    """``render_width_px`` as an int (ValueError naming it)."""
+    lo, hi = RENDER_WIDTHS_PX
+    width = operator.index(width_px) if _whole(width_px) else None  # type: ignore[arg-type]
+    if width is None or not lo <= width <= hi:
+        raise ValueError(
+            f"render_width_px must be a whole number from {lo} to {hi}, got {width_px!r}"
+        )
+    return width
 
 
 @dataclass

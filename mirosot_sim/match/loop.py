@@ -43,6 +43,7 @@ from mirosot_sim.config import Config
 from mirosot_sim.errors import quote
 from mirosot_sim.field import Field
 from mirosot_sim.geometry import TAU
+from mirosot_sim.match.arguments import check_commands, check_duration, check_seed
 from mirosot_sim.match.budget import DecideBudget, DecideTimeout
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.expectations import SKID_SLIP_MPS, ExpectationTracker
@@ -177,6 +178,10 @@ class Match:
     ) -> None:
         self.scenario = scenario
         self.config = cfg = scenario.config
+        if duration_s is not None:
+            duration_s = check_duration(duration_s)
+        if seed is not None:
+            seed = check_seed(seed)
         self.duration_s = duration_s if duration_s is not None else scenario.match_duration_s
         self.observers = list(observers)
         self.external_teams = frozenset(external_teams)
@@ -288,7 +293,7 @@ class Match:
         observers and external teams (the observers get ``on_start`` again at the next step).
         Returns the start: the first snapshot and estimate, the set-up's events (a kick-off),
         ``done`` for a match with nothing to play."""
-        self._start(self.seed if seed is None else seed)
+        self._start(self.seed if seed is None else check_seed(seed))  # a bad one: not kept
         return Step(self.snapshot, self.estimate, tuple(self.events), self.done, self.snapshot.t_s)
 
     # --- stepping ---------------------------------------------------------------------------
@@ -316,7 +321,11 @@ class Match:
                 f"the match is over at t = {self.world.time_s:.3f} s: reset() it or make a new one"
             )
         if commands:
+            if commands.__class__ is not dict:
+                check_commands(commands)
             self._give(commands)
+        elif commands is not None and commands.__class__ is not dict:
+            check_commands(commands)
         if not self._started:
             self._begin()
         first_event = len(self.events)

@@ -205,11 +205,15 @@ class Server:
             self._round(send=False)
             k += 1
             due = start + k * period
-            ready = self._wait(due)  # looks once even when the tick ran past ``due``
-            while ready:
-                self._drain()
-                ready = self.clock() < due and self._wait(due)
-            now = self.clock()
+            while True:  # looks once even when the tick ran past ``due``
+                if self._wait(min(due, self._give_up_at())):
+                    self._drain()
+                now = self.clock()
+                if now >= due:
+                    break
+                silent = self._silent(now)  # a slow --speed does not delay giving up
+                if silent is not None:
+                    return silent
             self.endpoints.send_vision(self._frame)  # first: the bookkeeping can wait
             self._lateness_s.append(now - due)
             self.stats["frames"] += 1
@@ -227,6 +231,10 @@ class Server:
 
     def _all_ready(self) -> bool:
         return self._ready >= self._remote
+
+    def _give_up_at(self) -> float:
+        """When the remote team heard from longest ago will have been silent too long."""
+        return min(self._last_heard.values(), default=math.inf) + self.options.give_up_s
 
     def _silent(self, now: float) -> str | None:
         for team in self.options.remote:
