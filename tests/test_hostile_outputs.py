@@ -127,7 +127,7 @@ def refused(capsys: pytest.CaptureFixture[str], argv: list[str], *parts: str) ->
     """``argv`` exits 2 at once with one line on stderr naming every one of ``parts``."""
     t0 = time.monotonic()
     code = main(argv)
-    out, err = capsys.readouterr()
+    err = capsys.readouterr().err
     lines = [line for line in err.splitlines() if line.strip()]
     assert code == 2, (argv, err)
     assert len(lines) == 1 and "Traceback" not in err, err

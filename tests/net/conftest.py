@@ -11,6 +11,7 @@ NEED_PROTOBUF = [
     "test_net_serve.py",
     "test_net_cli.py",
     "test_net_bench.py",
+    "test_net_hostile.py",
 ]
 
 collect_ignore = NEED_PROTOBUF if importlib.util.find_spec("google.protobuf") is None else []
