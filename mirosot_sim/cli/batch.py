@@ -144,9 +144,11 @@ def available_cpus() -> int:
 
 def make_executor(args: argparse.Namespace) -> Any:
     if args.backend == "ray":
-        from mirosot_sim.batch.ray_backend import RayExecutor, import_ray
+        from mirosot_sim.batch.ray_backend import RayExecutor, check_reachable, import_ray
 
         import_ray()  # fail now, with the install hint, rather than after loading scenarios
+        if args.ray_address:  # nothing there: say so now, before results.jsonl is started
+            check_reachable(args.ray_address)
         return RayExecutor(address=args.ray_address, max_in_flight=args.jobs)
     if args.ray_address:
         raise InputError(
