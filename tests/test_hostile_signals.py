@@ -53,7 +53,15 @@ def cli(tmp: Path, *args: str) -> subprocess.Popen[str]:
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=_default_stop_signals,
     )
+
+
+def _default_stop_signals() -> None:
+    """In the child: the stop signals as a terminal gives them (a test runner in the background
+    has SIGINT ignored, which the command would rightly keep ignoring)."""
+    for name, _ in STOPS:
+        signal.signal(getattr(signal, name), signal.SIG_DFL)
 
 
 @pytest.fixture

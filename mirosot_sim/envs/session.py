@@ -25,6 +25,7 @@ from mirosot_sim.envs import layout as obs_layout
 from mirosot_sim.envs.actions import ActionCodec
 from mirosot_sim.envs.layout import FieldState
 from mirosot_sim.envs.rewards import TeamReward, check_weights
+from mirosot_sim.errors import InputError
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.loop import Match
 from mirosot_sim.match.scenario import Scenario, TeamSpec, load_scenario
@@ -67,7 +68,10 @@ def resolve_scenario(
     else:
         sc = load_scenario(scenario)
     if opponent is not None:
-        resolve(opponent)  # an unknown name or module fails here, not at the first reset
+        try:  # an unknown name or module fails here, not at the first reset
+            resolve(opponent)
+        except InputError as exc:
+            raise ValueError(f"opponent: {exc.message}") from None
         teams = dict(sc.teams)
         for team in TEAMS:
             if team not in external:
