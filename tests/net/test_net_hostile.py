@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -181,7 +182,7 @@ def test_each_port_counts_the_other_port_s_message_and_nothing_is_applied() -> N
     assert event["t"] == pytest.approx(0.25)
 
 
-# --- replacements within the world ---------------------------------------------------------------
+# --- replacements within the world -----------------------------------------------------------
 CONFIG = default_config()
 HL, HW = CONFIG.field.length_m / 2, CONFIG.field.width_m / 2
 TOP_BALL = CommandLimits.of(CONFIG).ball_speed_mps
@@ -234,3 +235,13 @@ def test_replacements_outside_the_walls_or_too_fast_are_refused_and_counted(
         assert math.hypot(ball.vx, ball.vy) <= TOP_BALL + 1e-6
         for r in itertools.chain(frame.frame.robots_blue, frame.frame.robots_yellow):
             assert abs(r.x) < HL and abs(r.y) < HW
+
+
+# --- pacing: a slow speed does not delay giving up ---------------------------------------------
+@pytest.mark.parametrize("speed", [0.001, 0.05])
+def test_at_a_slow_speed_a_silent_team_is_given_up_on_time(speed: float) -> None:
+    options = ServeOptions(remote=("home",), speed=speed, give_up_s=0.5, transition_s=0.0)
+    t0 = time.monotonic()
+    played = play(scenario(), options, lambda c, e, k: None, duration_s=1.0)
+    assert played.outcome.gave_up is not None and "silent for 0.5 s" in played.outcome.gave_up
+    assert time.monotonic() - t0 < 3.0  # a frame every 17 s at 0.001: not waited for
