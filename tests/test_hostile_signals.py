@@ -251,3 +251,70 @@ def test_a_ray_batch_stopped_by_a_signal_writes_its_summary_and_exits_128_plus_i
         lines = (out / "results.jsonl").read_text().splitlines()
         assert summary["batch"]["matches"] == len(lines) >= 1
         assert all(json.loads(line)["status"] == OK for line in lines)
+
+
+# --- a Ray worker killed from outside -----------------------------------------------------------
+KILLER = """
+import os
+import signal
+from pathlib import Path
+
+from mirosot_sim.strategy.commands import WheelSpeeds
+
+
+class Killer:
+    '''Kills its own worker process (as SIGKILL from outside would) at its first decide, unless
+    the file ``spare`` names exists; ``once``: makes that file first, so only one match dies.'''
+
+    def __init__(self, team, params, rng):
+        self.spare = Path(params["spare"])
+        self.once = bool(params.get("once", False))
+
+    def decide(self, view):
+        if not self.spare.exists():
+            if self.once:
+                self.spare.touch()
+            os.kill(os.getpid(), signal.SIGKILL)
+        return {r.id: WheelSpeeds(0.5, 0.4) for r in view.own}
+"""
+
+
+@pytest.mark.slow
+def test_a_match_whose_ray_worker_was_killed_is_played_again_and_resume_replays_a_lost_one(
+    tmp_path: Path,
+) -> None:
+    pytest.importorskip("ray")
+    (tmp_path / "killer.py").write_text(KILLER, encoding="utf-8")
+    spare = tmp_path / "spare"
+
+    def scenario(once: bool) -> Path:
+        path = tmp_path / f"kill-{once}.yaml"
+        params = f"{{spare: '{spare}', once: {str(once).lower()}}}"
+        home = f"{{strategy: 'killer:Killer', params: {params}}}"
+        path.write_text(
+            f"name: kill\nduration_s: 0.5\nteams:\n  home: {home}\n  away: {{strategy: idle}}\n"
+        )
+        return path
+
+    def batch(path: Path, *more: str) -> tuple[int, list[dict[str, Any]]]:
+        proc = cli(tmp_path, "batch", str(path), "--seeds", "0:2", "--out", "out", *more)
+        proc.communicate(timeout=180)
+        rows = [
+            json.loads(x) for x in (tmp_path / "out" / "results.jsonl").read_text().splitlines()
+        ]
+        return proc.returncode, rows
+
+    # killed once: played again in the batch, as the local backend does; the same result
+    code, rows = batch(scenario(once=True), "--backend", "ray", "--jobs", "2")
+    assert code == 0 and all(r["status"] == OK for r in rows) and len(rows) == 2
+    local_code, local_rows = batch(scenario(once=True), "--jobs", "1")  # spare exists: no kill
+    assert local_code == 0
+    assert {r["seed"]: r["digest"] for r in rows} == {r["seed"]: r["digest"] for r in local_rows}
+    # killed every time: recorded lost, then --resume plays it again
+    spare.unlink()
+    code, rows = batch(scenario(once=False), "--backend", "ray", "--jobs", "2")
+    assert code == 1 and all(r["status"] == "failed" and r["lost"] for r in rows)
+    spare.touch()
+    code, rows = batch(scenario(once=False), "--backend", "ray", "--jobs", "2", "--resume")
+    assert code == 0 and sorted(r["seed"] for r in rows) == [0, 1]
+    assert all(r["status"] == OK for r in rows)
