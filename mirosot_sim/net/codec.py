@@ -154,8 +154,10 @@ def _parse(cls: Any, data: bytes) -> Any:
         message = cls.FromString(data)
     except (DecodeError, RuntimeWarning, ValueError) as exc:
         return Rejected(MALFORMED, type(exc).__name__)
-    if not message.ListFields() or not _strict(message):
-        return Rejected(MALFORMED, "no field of the message")  # bytes of some other message
+    if not message.ListFields():
+        return Rejected(MALFORMED, "no field of the message")
+    if not _strict(message):  # bytes of some other message
+        return Rejected(MALFORMED, "a field the message does not have")
     return message
 
 
