@@ -3,7 +3,8 @@
 A drop-in for FIRASim (vision, wheel commands) and VSSReferee (restarts, placements): see
 docs/network.md. Exit status: 0 when the match ended and every expectation passed, 1 when one
 failed or a remote team went silent (``--give-up-s``), 2 on bad input (a port in use, a bad
-address, a missing ``net`` extra), 130 on Ctrl-C (after printing the result so far).
+address, a missing ``net`` extra, an output path that cannot be written), 130 / 143 / 129 when
+stopped by SIGINT / SIGTERM / SIGHUP (after printing the result so far).
 """
 
 from __future__ import annotations
@@ -14,13 +15,20 @@ import sys
 from typing import Any
 
 from mirosot_sim.cli.argtypes import number
-from mirosot_sim.cli.run import _print_summary, add_match_arguments, output_observers
+from mirosot_sim.cli.run import (
+    _print_summary,
+    add_match_arguments,
+    check_outputs,
+    output_observers,
+)
 from mirosot_sim.errors import InputError
 from mirosot_sim.net.vision_models import EXACT, VISION_MODELS
 
 TEAMS = ("home", "away")
 DEFAULT_VISION = "224.0.0.1:10002"
 DEFAULT_REFEREE = "224.5.23.2:10003"
+#: ``--speed``'s range: from a frame every 17 s (slow motion) to 1000 times real time.
+SPEEDS = (0.001, 1000.0)
 
 
 def register(sub: Any) -> None:
@@ -95,10 +103,10 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--speed",
-        type=number("--speed", lo=0.0, lo_open=True),
+        type=number("--speed", lo=SPEEDS[0], hi=SPEEDS[1]),
         default=1.0,
         metavar="X",
-        help="real-time pacing: X times real time (default 1)",
+        help=f"real-time pacing: X times real time, {SPEEDS[0]:g} to {SPEEDS[1]:g} (default 1)",
     )
     p.add_argument(
         "--vision-model",
@@ -132,6 +140,7 @@ def _teams(text: str) -> tuple[str, ...]:
 
 
 def serve(args: argparse.Namespace) -> int:
+    check_outputs(args)
     try:
         from mirosot_sim.net.run import serve_scenario
     except ModuleNotFoundError as exc:
@@ -152,8 +161,11 @@ def serve(args: argparse.Namespace) -> int:
         print(f"mirosot-sim serve: {outcome.gave_up}", file=sys.stderr)
         return 1
     if outcome.interrupted:
-        print("mirosot-sim: interrupted", file=sys.stderr)
-        return 130
+        from mirosot_sim.cli.signals import received
+
+        stop = received()
+        print(f"mirosot-sim: interrupted ({stop.name})", file=sys.stderr)
+        return stop.exit_status
     if result.error is not None:  # a scenario team's strategy raised
         print(f"mirosot-sim: error: {result.error}", file=sys.stderr)
         return 1

@@ -35,6 +35,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from mirosot_sim.field import Field
 from mirosot_sim.geometry import wrap_heading
 from mirosot_sim.match.events import Event, EventKind
 from mirosot_sim.match.formations import Placement
@@ -47,7 +48,7 @@ from mirosot_sim.net.placement import placement_problems
 from mirosot_sim.net.rejections import Rejections
 from mirosot_sim.net.session import MatchSession
 from mirosot_sim.net.vision_models import EXACT
-from mirosot_sim.strategy.commands import Command, Hold, WheelSpeeds
+from mirosot_sim.strategy.commands import Command, CommandLimits, Hold, WheelSpeeds
 from mirosot_sim.teams import BALL_ID, team_of
 
 HOLD = Hold()
@@ -119,6 +120,11 @@ class Server:
         self._replace_allowed = not (
             rules.kickoff or rules.free_ball or rules.goal_kick or rules.penalty_kick
         )
+        # a replacement stays inside the walls, its ball no faster than a robot can hit it
+        self._field = Field(config.field)
+        self._robot_size = config.robot.size_m
+        self._ball_radius = config.ball.diameter_m / 2.0
+        self._top_ball_mps = CommandLimits.of(config).ball_speed_mps
         self._pending: dict[str, Command] = {}
         self._ready: set[str] = set()  # the remote teams that answered the last frame
         self._commanded: set[str] = set()  # the remote robots commanded since the last round
@@ -226,11 +232,15 @@ class Server:
             self._round(send=False)
             k += 1
             due = start + k * period
-            ready = self._wait(due)  # looks once even when the tick ran past ``due``
-            while ready:
-                self._drain()
-                ready = self.clock() < due and self._wait(due)
-            now = self.clock()
+            while True:  # looks once even when the tick ran past ``due``
+                if self._wait(min(due, self._give_up_at())):
+                    self._drain()
+                now = self.clock()
+                if now >= due:
+                    break
+                silent = self._silent(now)  # a slow --speed does not delay giving up
+                if silent is not None:
+                    return silent
             self.endpoints.send_vision(self._frame)  # first: the bookkeeping can wait
             self._lateness_s.append(now - due)
             self.stats["frames"] += 1
@@ -248,6 +258,10 @@ class Server:
 
     def _all_ready(self) -> bool:
         return self._ready >= self._remote
+
+    def _give_up_at(self) -> float:
+        """When the remote team heard from longest ago will have been silent too long."""
+        return min(self._last_heard.values(), default=math.inf) + self.options.give_up_s
 
     def _silent(self, now: float) -> str | None:
         for team in self.options.remote:
@@ -395,8 +409,17 @@ class Server:
                 codec.REPLACE_REFUSED, "the referee alone places robots and ball in this match"
             )
             return
-        robots = self._robot_poses(packet.robots)
+        robots = {}
+        for rid, (x, y, theta) in self._robot_poses(packet.robots).items():
+            reach = 0.5 * self._robot_size * (abs(math.cos(theta)) + abs(math.sin(theta)))
+            if self._field.contains(x, y, reach):
+                robots[rid] = (x, y, theta)
+            else:
+                where = f"({x:.3g}, {y:.3g}) m"
+                self.rejections.add(codec.OUTSIDE_WORLD, f"{rid} at {where}, not inside the walls")
         ball = packet.ball
+        if ball is not None and not self._ball_in_world(ball):
+            ball = None
         if not robots and ball is None:
             return
         ball_row = None if ball is None else (ball.x, ball.y, ball.vx, ball.vy)
@@ -405,6 +428,23 @@ class Server:
         if ball_row is not None:
             detail[BALL_ID] = list(ball_row)
         self.session.record(Event(self.session.t_s, EventKind.REPLACEMENT, None, detail))
+
+    def _ball_in_world(self, ball: codec.BallPlace) -> bool:
+        """Whether a replacement's ball is inside the walls and no faster than a hit (else
+        counted as ``outside_world``)."""
+        if not self._field.contains(ball.x, ball.y, self._ball_radius):
+            where = f"({ball.x:.3g}, {ball.y:.3g}) m"
+            self.rejections.add(codec.OUTSIDE_WORLD, f"ball at {where}, not inside the walls")
+            return False
+        speed = math.hypot(ball.vx, ball.vy)
+        if speed > self._top_ball_mps:
+            self.rejections.add(
+                codec.OUTSIDE_WORLD,
+                f"ball at {speed:.3g} m/s, faster than a robot can hit it "
+                f"({self._top_ball_mps:g} m/s)",
+            )
+            return False
+        return True
 
     # --- the referee --------------------------------------------------------------------------
     def _send_referee(self, foul: str, colour: str | None, quadrant: int = 0) -> None:
