@@ -35,7 +35,7 @@ from typing import Any, Self, TextIO
 
 import numpy as np
 
-from mirosot_sim.errors import InputError
+from mirosot_sim.errors import InputError, interruptions_deferred
 from mirosot_sim.match.clock import TIME_TOLERANCE_S
 from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.render import backend
@@ -242,10 +242,12 @@ class Recorder:
             raise ValueError("this Recorder is closed")
         colours = team_colours(colour_names(match))
         self.renderer = renderer = Renderer.from_config(match.config, self.options, colours)
-        if self.video is not None:
-            self.sinks.append(Mp4Sink(self.video, self.fps, renderer.size, **self.encoder))
-        if self.frames_dir is not None:
-            self.sinks.append(PngSink(self.frames_dir))
+        # a stop signal while a sink opens waits until it is in ``sinks``, which close() finalises
+        with interruptions_deferred():
+            if self.video is not None:
+                self.sinks.append(Mp4Sink(self.video, self.fps, renderer.size, **self.encoder))
+            if self.frames_dir is not None:
+                self.sinks.append(PngSink(self.frames_dir))
         total = getattr(match, "duration_s", None)
         stream = self.progress_stream
         if stream is not None and total and total >= PROGRESS_MIN_S and _is_tty(stream):
