@@ -1,4 +1,5 @@
-"""MiroSot small-league field geometry (metres), pure: no pymunk, no pygame.
+"""MiroSot field geometry (metres), pure: no pymunk, no pygame. Any field the config describes:
+the small league's by default, the middle league's with its penalty areas (docs/leagues.md).
 
 Field frame: origin at the centre spot, x along the long axis towards the goal at +x, y to the
 left. The goal at -x is the one the home team defends in the first half; which team defends which
@@ -104,6 +105,19 @@ class Field:
         a = self.config.goal_area_depth_m
         hw = self.config.goal_area_width_m / 2.0
         return ((-hl, -hw, -hl + a, hw), (hl - a, -hw, hl, hw))
+
+    @property
+    def has_penalty_area(self) -> bool:
+        """Whether the field has penalty areas (the middle league's; the small league's not)."""
+        return self.config.penalty_area_depth_m > 0.0 and self.config.penalty_area_width_m > 0.0
+
+    def penalty_area_rect(self, side: int) -> tuple[float, float, float, float]:
+        """The penalty area in front of goal ``side`` as (x_min, y_min, x_max, y_max), the goal
+        area inside it (empty, at the goal line, on a field without one)."""
+        hl = self.half_length
+        a = self.config.penalty_area_depth_m
+        hw = self.config.penalty_area_width_m / 2.0
+        return (hl - a, -hw, hl, hw) if side > 0 else (-hl, -hw, -hl + a, hw)
 
     # --- marks ------------------------------------------------------------------------------
     def penalty_mark(self, side: int) -> tuple[float, float]:

@@ -26,7 +26,7 @@ from mirosot_sim.config import Config, config_from_item, load_config_item, merge
 from mirosot_sim.match.loop import MatchResult, run_match
 from mirosot_sim.match.scenario import Scenario, StartState, TeamSpec
 from mirosot_sim.physics.snapshot import Snapshot
-from mirosot_sim.teams import BALL_ID, ROBOT_IDS
+from mirosot_sim.teams import AWAY, BALL_ID, HOME, in_order, parse_robot_id, robot_ids
 
 
 def config_with(overrides: str = "") -> Config:
@@ -52,9 +52,11 @@ def situation(
     """A scenario placed by hand: ``robots`` maps ids to (x, y, heading_deg[, speed_mps]) and
     ``ball`` is (x, y[, vx, vy]). Only the robots named are on the field."""
     placement: dict[str, StartState] = {}
+    config = config or config_with()
+    valid = robot_ids(config.robots_per_team)
     for rid, spec in robots.items():
-        if rid not in ROBOT_IDS:
-            raise ValueError(f"unknown robot id {rid!r}; ids are {', '.join(ROBOT_IDS)}")
+        if rid not in valid:
+            raise ValueError(f"unknown robot id {rid!r}; ids are {', '.join(valid)}")
         x, y, heading = float(spec[0]), float(spec[1]), math.radians(float(spec[2]))
         speed = float(spec[3]) if len(spec) > 3 else 0.0
         placement[rid] = StartState(
@@ -67,7 +69,7 @@ def situation(
     return Scenario(
         name=name,
         source="<code>",
-        config=config or config_with(),
+        config=config,
         seed=seed,
         duration_s=duration_s,
         teams={
@@ -75,7 +77,7 @@ def situation(
             "away": TeamSpec(away, "blue", dict(params.get("away", {}))),
         },
         placement=placement,
-        robot_ids=tuple(r for r in ROBOT_IDS if r in placement),
+        robot_ids=in_order(r for r in placement if r != BALL_ID),
     )
 
 
@@ -86,8 +88,8 @@ def snapshot(
     ball_velocity: Sequence[float] = (0.0, 0.0),
 ) -> Snapshot:
     """A hand-placed snapshot of the truth (for referee, renderer and observer tests): ``poses``
-    maps robot ids (kept in ROBOT_IDS order) to (x, y, theta_rad); everything at rest."""
-    ids = tuple(r for r in ROBOT_IDS if r in poses)
+    maps robot ids (kept in snapshot order) to (x, y, theta_rad); everything at rest."""
+    ids = in_order(poses)
     n = len(ids)
     return Snapshot(
         t_s=t_s,
@@ -120,10 +122,10 @@ def assert_deterministic(scenario: Scenario, seed: int = 0, runs: int = 2) -> st
 def mirrored(scenario: Scenario) -> Scenario:
     """The same situation seen from the other end: every placement rotated by pi about the
     centre, home and away swapped (home1 <-> away1, ...), strategies and parameters swapped."""
-    swap = {f"home{i}": f"away{i}" for i in (1, 2, 3)} | {f"away{i}": f"home{i}" for i in (1, 2, 3)}
     placement = {}
     for rid, p in scenario.placement.items():
-        new = swap.get(rid, rid)
+        parsed = parse_robot_id(rid)
+        new = rid if parsed is None else f"{AWAY if parsed[0] == HOME else HOME}{parsed[1]}"
         placement[new] = StartState(-p.x, -p.y, p.theta + math.pi, -p.vx, -p.vy, p.omega)
     teams = {
         "home": replace(scenario.teams["away"], colour=scenario.teams["home"].colour),
@@ -134,6 +136,6 @@ def mirrored(scenario: Scenario) -> Scenario:
         name=f"{scenario.name} (mirrored)",
         placement=placement,
         teams=teams,
-        robot_ids=tuple(r for r in ROBOT_IDS if r in placement),
+        robot_ids=in_order(r for r in placement if r != BALL_ID),
         script=tuple(),
     )

@@ -32,9 +32,9 @@ import numpy as np
 import pymunk
 
 from mirosot_sim.config import default_config, load_config
-from mirosot_sim.config.schema import Config
+from mirosot_sim.config.schema import MAX_ROBOTS_PER_TEAM, Config
 from mirosot_sim.physics import World
-from mirosot_sim.teams import ROBOT_IDS
+from mirosot_sim.teams import robot_ids
 
 #: The target of the issue: 200x real time for six driving robots and a ball at 240 Hz physics.
 REAL_TIME_FACTOR_FLOOR = 200.0
@@ -59,14 +59,14 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     )
     p.add_argument("--seconds", type=float, default=60.0, help="simulated seconds per run (60)")
     p.add_argument("--repeat", type=int, default=3, help="runs; the fastest is reported (3)")
-    p.add_argument("--robots", type=int, default=len(ROBOT_IDS), help="how many robots (6)")
+    p.add_argument("--robots", type=int, default=6, help="how many robots (6), home first")
     p.add_argument("--seed", type=int, default=0, help="seed of waypoints and kicks (0)")
     p.add_argument("--physics-rate", type=int, help="physics_rate_hz override")
     p.add_argument("--config", help="a YAML config instead of the default")
     p.add_argument("--check", action="store_true", help=f"exit 1 below {REAL_TIME_FACTOR_FLOOR:g}x")
     args = p.parse_args(argv)
-    if not 0 <= args.robots <= len(ROBOT_IDS):
-        p.error(f"--robots must be 0..{len(ROBOT_IDS)}")
+    if not 0 <= args.robots <= 2 * MAX_ROBOTS_PER_TEAM:
+        p.error(f"--robots must be 0..{2 * MAX_ROBOTS_PER_TEAM}")
     if args.seconds <= 0 or args.repeat < 1:
         p.error("--seconds must be positive and --repeat at least 1")
     return args
@@ -119,7 +119,9 @@ class Driver:
 
 
 def run_once(config: Config, robots: int, seconds: float, seed: int) -> dict[str, Any]:
-    world = World(config, ROBOT_IDS[:robots])
+    per_team = max(config.robots_per_team, (robots + 1) // 2)
+    config = dataclasses.replace(config, robots_per_team=per_team)
+    world = World(config, robot_ids(per_team)[:robots])
     driver = Driver(world, np.random.default_rng(seed))
     ticks = round(seconds * config.physics.camera_rate_hz)
     snap = world.snapshot()

@@ -35,7 +35,7 @@ import numpy as np
 from mirosot_sim.config import default_config
 from mirosot_sim.match.overlays import PathOverlay
 from mirosot_sim.physics.snapshot import Snapshot
-from mirosot_sim.teams import ROBOT_IDS
+from mirosot_sim.teams import robot_ids
 
 REAL_TIME_FACTOR_FLOOR = 2.0
 """The issue's target: recording at 60 fps and 800 px runs at least 2x real time on one core."""
@@ -77,7 +77,8 @@ def pin_one_cpu() -> int:
 
 def _snapshot(t: float) -> Snapshot:
     """Robots circling in their halves, the ball rolling on a loop: a busy, moving picture."""
-    n = len(ROBOT_IDS)
+    ids = robot_ids(3)
+    n = len(ids)
     k = np.arange(n)
     phase = t * (0.8 + 0.1 * k) + k
     cx = np.where(k < 3, -0.35, 0.35)
@@ -86,7 +87,7 @@ def _snapshot(t: float) -> Snapshot:
     ball = np.array([0.5 * math.cos(0.7 * t), 0.3 * math.sin(1.1 * t)])
     zeros = np.zeros((n, 3))
     wheels = np.zeros((n, 2, 2))
-    return Snapshot(t, ROBOT_IDS, pose, zeros, np.zeros((n, 2)), wheels, wheels, ball, np.zeros(2))
+    return Snapshot(t, ids, pose, zeros, np.zeros((n, 2)), wheels, wheels, ball, np.zeros(2))
 
 
 def _overlays(snap: Snapshot) -> list[PathOverlay]:

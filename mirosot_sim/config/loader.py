@@ -17,11 +17,12 @@ from dataclasses import MISSING, fields, is_dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
-from mirosot_sim.config.schema import Config
+from mirosot_sim.config.schema import LEAGUES, Config
 from mirosot_sim.config.yamlsource import Item, load_yaml, merge
 from mirosot_sim.errors import InputError
 
 DEFAULT_CONFIG_PATH = Path(__file__).resolve().parent.parent / "data" / "default.yaml"
+LEAGUES_DIR = DEFAULT_CONFIG_PATH.parent / "leagues"
 
 T = TypeVar("T")
 
@@ -201,8 +202,36 @@ def _check_clocks(config: Config, root: Item) -> None:
             )
 
 
+def league_preset_path(league: str) -> Path:
+    """The preset file of ``league`` (its field, team size and laws over the default)."""
+    return LEAGUES_DIR / f"{league}.yaml"
+
+
+def with_league(root: Item) -> Item:
+    """``root`` with its league's preset in place of the defaults it still has: a value any file
+    or scenario set keeps winning over the preset, which wins over ``default.yaml``."""
+    league = root.value.get("league") if root.is_mapping() else None
+    if league is None or not isinstance(league.value, str) or league.value not in LEAGUES:
+        return root  # no league, or one the build below reports
+    path = league_preset_path(league.value)
+    if not path.is_file():
+        return root
+    return _under(root, load_yaml(path), str(DEFAULT_CONFIG_PATH))
+
+
+def _under(root: Item, preset: Item, default: str) -> Item:
+    """``root`` with each leaf of ``preset`` put where root's value came from ``default``."""
+    if not (root.is_mapping() and preset.is_mapping()):
+        return preset if root.source == default else root
+    merged = dict(root.value)
+    for name, item in preset.value.items():
+        merged[name] = _under(root.value[name], item, default) if name in merged else item
+    return Item(merged, root.source, root.line, root.key_line)
+
+
 def config_from_item(root: Item) -> Config:
-    """Build and cross-check a Config from a merged Item tree."""
+    """Build and cross-check a Config from a merged Item tree (its league's preset applied)."""
+    root = with_league(root)
     config = build(Config, root)
     _check_clocks(config, root)
     return config

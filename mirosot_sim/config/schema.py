@@ -16,6 +16,13 @@ from typing import Any
 #: The planner's methods (the planner's ``method``, a script ``plan``'s ``method``).
 PLANNER_METHODS = ("paper", "min-time", "fast")
 
+#: The leagues a config names (``league``): each a preset of field, team size and laws over the
+#: default (``small``), in ``mirosot_sim/data/leagues/<name>.yaml``; docs/leagues.md.
+LEAGUES = ("small", "middle")
+
+#: The largest team ``robots_per_team`` accepts (the large league's 11 a side).
+MAX_ROBOTS_PER_TEAM = 11
+
 
 def bounded(
     lo: float | None = None,
@@ -45,7 +52,8 @@ def fraction(default: Any = MISSING) -> Any:
 
 @dataclass(frozen=True, slots=True)
 class FieldConfig:
-    """MiroSot small-league field (metres)."""
+    """A MiroSot field (metres): the small league's by default, the league preset's otherwise.
+    A penalty area of depth 0 is none (the small league has none)."""
 
     length_m: float = positive()
     width_m: float = positive()
@@ -60,6 +68,8 @@ class FieldConfig:
     penalty_mark_x_m: float = non_negative()
     free_ball_mark_x_m: float = non_negative()
     free_ball_mark_y_m: float = non_negative()
+    penalty_area_depth_m: float = non_negative(default=0.0)
+    penalty_area_width_m: float = non_negative(default=0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,6 +184,11 @@ class RulesConfig:
     goal_kick: bool = bounded()
     penalty_kick: bool = bounded()
     goalkeeper_rule: bool = bounded()
+    free_ball_distance_m: float = positive(default=0.25)  # each team's taker from the ball
+    #: most robots of a team in its own / the opponents' penalty area with the ball in it
+    #: (a penalty kick / goal kick beyond; 0: no such law, as in the small league)
+    penalty_area_defenders: int = bounded(0, MAX_ROBOTS_PER_TEAM, default=0)
+    penalty_area_attackers: int = bounded(0, MAX_ROBOTS_PER_TEAM, default=0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -198,3 +213,5 @@ class Config:
     planner: PlannerConfig
     rules: RulesConfig
     strategy: StrategyConfig
+    league: str = bounded(choices=LEAGUES, default="small")
+    robots_per_team: int = bounded(1, MAX_ROBOTS_PER_TEAM, default=3)

@@ -1,8 +1,12 @@
 # mirosot-sim default configuration: every physical and control setting of a MiroSot small-league
-# (3 vs 3) match. SI units, the unit in the key (`_m`, `_kg`, `_s`, `_hz`, `_mps`, `_mps2`, `_nm`,
+# (3 vs 3) match; `league: middle` puts the middle league's preset (data/leagues/middle.yaml) in
+# place of the values it sets. SI units, the unit in the key (`_m`, `_kg`, `_s`, `_hz`, `_mps`, `_mps2`, `_nm`,
 # `_rad_s`); angles are given in degrees at this edge (`_deg`) and become radians inside.
 # A scenario or a --config file overrides any of these key by key. Every key, its unit and what it
 # does: docs/configuration.md.
+
+league: small                       # small (3 a side, 1.50 x 1.30) | middle (5 a side, 2.20 x 1.80): docs/leagues.md
+robots_per_team: 3                  # 1..11; ids home1..homeN, away1..awayN
 
 field:                              # docs/field-and-rules.md
   length_m: 1.50                    # playing area along x (goal line to goal line)
@@ -18,6 +22,8 @@ field:                              # docs/field-and-rules.md
   penalty_mark_x_m: 0.375           # distance from the centre along the long axis (one simulator: 0.35)
   free_ball_mark_x_m: 0.375         # free-ball marks at (+-x, +-y)
   free_ball_mark_y_m: 0.25
+  penalty_area_depth_m: 0.0         # penalty area in front of each goal: depth along x (0: none) ...
+  penalty_area_width_m: 0.0         # ... and width along y
 
 robot:
   size_m: 0.075                     # cube side
@@ -87,6 +93,9 @@ rules:                              # FIRA laws (docs/field-and-rules.md)
   goal_kick: true
   penalty_kick: true
   goalkeeper_rule: true
+  free_ball_distance_m: 0.25        # free ball: each team's taker this far from the ball (IEEE VSS: 0.20)
+  penalty_area_defenders: 0         # most robots of a team in its own penalty area with the ball in it (0: no such law)
+  penalty_area_attackers: 0         # ... in the opponents' penalty area (beyond: goal kick)
 
 strategy:                           # the teams' strategies (docs/strategy.md)
   decide_budget_s: 1.0              # wall time a decide call may take; over it: a failed match (timeout)

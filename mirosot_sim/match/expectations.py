@@ -24,7 +24,7 @@ import numpy as np
 
 from mirosot_sim.config.schema import bounded, non_negative
 from mirosot_sim.physics.snapshot import Snapshot
-from mirosot_sim.teams import ROBOT_IDS, TEAMS
+from mirosot_sim.teams import TEAMS
 
 #: Defaults of optional arguments (m).
 ARRIVE_WITHIN_M = 0.05
@@ -120,7 +120,7 @@ class Arrive(ExpectationKind):
 
     NAME: ClassVar[str] = "arrive"
     OBSERVES: ClassVar[bool] = True
-    robot: str = bounded(choices=ROBOT_IDS)
+    robot: str = bounded()
     x: float = bounded()
     y: float = bounded()
     within_m: float = non_negative(default=ARRIVE_WITHIN_M)
@@ -164,7 +164,7 @@ class MinClearance(ExpectationKind):
     SHORTHAND: ClassVar[str | None] = "min_m"
     OBSERVES: ClassVar[bool] = True
     min_m: float
-    robots: tuple[str, ...] = bounded(choices=ROBOT_IDS, default=())
+    robots: tuple[str, ...] = bounded(default=())
     # tracking: the smallest gap (m); the pairs of robot rows and the robot side (m)
     gap_m: float = field(default=math.inf, init=False, repr=False, compare=False)
     _pairs: list[tuple[int, int]] = field(default_factory=list, init=False, repr=False)
@@ -203,7 +203,7 @@ class NoSkid(ExpectationKind):
     NAME: ClassVar[str] = "no_skid"
     SHORTHAND: ClassVar[str | None] = "robot"
     OBSERVES: ClassVar[bool] = True
-    robot: str | None = bounded(choices=ROBOT_IDS, default=None)
+    robot: str | None = bounded(default=None)
     max_slip_mps: float = non_negative(default=SKID_SLIP_MPS)
     before_s: float = non_negative(default=math.inf)
     # tracking: the largest slip speed (m/s)

@@ -26,6 +26,10 @@ Laws enforced, in the order they are checked each tick (the first that applies d
    area (a robot counts when more than half of its footprint is inside);
 4. goal kick (``rules.goal_kick``) when more than one robot of a team is in the opponent's goal
    area;
+   3b, 4b. on a field with a penalty area (the middle league's): penalty kick when more than
+   ``rules.penalty_area_defenders`` robots of a team are in its own penalty area, goal kick when
+   more than ``rules.penalty_area_attackers`` are in the opponent's, each only while the ball is
+   in that penalty area (0: no such law; a robot counts when its centre is inside);
 5. stalemate: the ball has not left a circle of ``rules.stalemate_radius_m`` around where the
    current stalemate window began for ``rules.stalemate_s``: goal kick (``rules.goal_kick``) when
    the ball is in a goal area, else free ball (``rules.free_ball``) at the ball's quarter's mark;
@@ -87,13 +91,16 @@ class Referee:
         ball_radius: float,
         *,
         first_kickoff: str = HOME,
+        robots_per_team: int = 3,
     ) -> None:
         self.field = field
         self.rules = rules
         self.robot_size = robot_size
         self.ball_radius = ball_radius
         self.first_kickoff = first_kickoff
-        self.formations = Formations(field, robot_size, ball_radius)
+        self.formations = Formations(
+            field, robot_size, ball_radius, robots_per_team, rules.free_ball_distance_m
+        )
         self.clock = MatchClock(rules.half_duration_s, rules.halves)
         self.home_side = -1
         self.match_over = False
@@ -109,6 +116,11 @@ class Referee:
         self._keeper_due_s = GOALKEEPER_CLEAR_S - TIME_TOLERANCE_S
         self._scan_areas = rules.penalty_kick or rules.goal_kick
         self._keeper_rule = rules.penalty_kick and rules.goalkeeper_rule
+        big = field.config.penalty_area_depth_m > 0.0 and field.config.penalty_area_width_m > 0.0
+        self._max_defenders = rules.penalty_area_defenders if big and rules.penalty_kick else 0
+        self._max_attackers = rules.penalty_area_attackers if big and rules.goal_kick else 0
+        self._big_front_x = field.half_length - field.config.penalty_area_depth_m
+        self._big_half_width = field.config.penalty_area_width_m / 2.0
         self._robot_ids: tuple[str, ...] = ()
         self._is_home: list[bool] = []
         # rule timers
@@ -126,6 +138,7 @@ class Referee:
             config.robot.size_m,
             config.ball.diameter_m / 2.0,
             first_kickoff=first_kickoff,
+            robots_per_team=config.robots_per_team,
         )
 
     # --- state ------------------------------------------------------------------------------
@@ -222,6 +235,10 @@ class Referee:
             decision = self._crowded_areas(t, home_own, away_own, home_opp, away_opp)
             if decision is not None:
                 return decision
+        if self._max_defenders or self._max_attackers:
+            decision = self._crowded_penalty_area(snapshot, t, bx, by)
+            if decision is not None:
+                return decision
         decision = self._stalemate(t, area, bx, by)
         if decision is not None or not keeper_due:
             return decision
@@ -245,6 +262,30 @@ class Referee:
                 return self._goal_kick(t, AWAY, "attackers_in_goal_area")
             if away_opp > 1:
                 return self._goal_kick(t, HOME, "attackers_in_goal_area")
+        return None
+
+    def _crowded_penalty_area(
+        self, snapshot: Snapshot, t: float, bx: float, by: float
+    ) -> Decision | None:
+        """3b, 4b: too many robots of a team in the penalty area the ball is in."""
+        front, half_width = self._big_front_x, self._big_half_width
+        if not (abs(bx) >= front and abs(by) <= half_width):
+            return None
+        side = 1 if bx > 0.0 else -1
+        defender = self.defending_team(side)
+        own = opp = 0
+        for rid, (x, y) in zip(
+            snapshot.robot_ids, snapshot.robot_pose[:, :2].tolist(), strict=True
+        ):
+            if x * side >= front and abs(y) <= half_width:
+                if team_of(rid) == defender:
+                    own += 1
+                else:
+                    opp += 1
+        if self._max_defenders and own > self._max_defenders:
+            return self._penalty(t, other_team(defender), "defenders_in_penalty_area")
+        if self._max_attackers and opp > self._max_attackers:
+            return self._goal_kick(t, defender, "attackers_in_penalty_area")
         return None
 
     def _stalemate(self, t: float, area: int, bx: float, by: float) -> Decision | None:

@@ -1,4 +1,4 @@
-"""Scenario files: a scripted 3v3 match (or a test situation) described in YAML.
+"""Scenario files: a scripted match (or a test situation) described in YAML.
 
 A scenario names the teams and their strategies, places robots and the ball (or lets the referee
 place them for the kick-off), scripts commands per robot on a timeline, kicks the ball, overrides
@@ -12,7 +12,8 @@ A scenario means what it says: every robot's square footprint and the ball lie i
 no two footprints overlap (nor the ball a footprint), placement speeds are within what the robots
 and a hit can reach (:class:`~mirosot_sim.strategy.commands.CommandLimits`), script commands
 pass the checks a strategy's commands do and come before the end of the match, every robot id
-named is one of the scenario's robots, and ``colour`` is one the renderer draws
+named is one of the scenario's robots (``home1..homeN``, ``away1..awayN`` for the league's or
+the file's ``robots_per_team``), and ``colour`` is one the renderer draws
 (:data:`TEAM_COLOURS`), a different one per team.
 """
 
@@ -49,7 +50,8 @@ from mirosot_sim.match.script import (
     ScriptCommand,
 )
 from mirosot_sim.strategy.commands import CommandLimits, command_problem
-from mirosot_sim.teams import AWAY, BALL_ID, HOME, ROBOT_IDS, TEAMS
+from mirosot_sim.teams import AWAY, BALL_ID, HOME, TEAMS, in_order, parse_robot_id
+from mirosot_sim.teams import robot_ids as all_robot_ids
 
 #: Team colours a scenario may name: those the renderer draws (``render.style.COLOUR_NAMES``).
 TEAM_COLOURS = ("red", "blue", "yellow", "green", "orange", "purple")
@@ -95,7 +97,7 @@ class Scenario:
     script: tuple[ScriptCommand, ...] = ()
     expectations: tuple[Expectation, ...] = ()
     description: str = ""
-    robot_ids: tuple[str, ...] = ROBOT_IDS
+    robot_ids: tuple[str, ...] = all_robot_ids(3)
 
     @property
     def match_duration_s(self) -> float:
@@ -115,6 +117,8 @@ class ScenarioFile:
     seed: int = bounded(0, None, default=0)
     duration_s: float | None = positive(default=None)
     full_match: bool = False
+    league: Item | None = None  # the config's keys, read with it
+    robots_per_team: Item | None = None
     config: Item | None = None
     teams: Item | None = None
     placement: Item | None = None
@@ -175,7 +179,7 @@ class ScriptEntryFile:
 
     command: str
     t: float = non_negative(default=0.0)
-    robot: str | None = bounded(choices=ROBOT_IDS, default=None)
+    robot: str | None = None
     ball: bool | None = None
 
 
@@ -189,12 +193,6 @@ class ExpectationName:
 # sections keyed by team and by robot id, made from those names (their one source)
 TeamsFile = make_dataclass(
     "TeamsFile", [(str(team), Item, field(default=None)) for team in TEAMS], frozen=True
-)
-PlacementFile = make_dataclass(
-    "PlacementFile",
-    [(rid, RobotStartFile, field(default=None)) for rid in ROBOT_IDS]
-    + [(BALL_ID, BallStartFile, field(default=None))],
-    frozen=True,
 )
 
 
@@ -246,12 +244,40 @@ def _check_strategy_name(name: str, item: Item, key: str) -> None:
         )
 
 
-def _placement(item: Item | None) -> dict[str, StartState]:
+def _placement(item: Item | None, robots_per_team: int) -> dict[str, StartState]:
+    """``placement``: the ball and robots ``home1..homeN``, ``away1..awayN`` (N the team size)."""
     if item is None:
         return {}
-    section: Any = build(PlacementFile, item, "placement")
-    starts = {f.name: getattr(section, f.name) for f in fields(section)}
-    return {name: start.state() for name, start in starts.items() if start is not None}
+    if not item.is_mapping():
+        raise fail("expected a mapping of robot ids and ball", item, "placement")
+    out: dict[str, StartState] = {}
+    for name, start in item.value.items():
+        key = f"placement.{name}"
+        if name == BALL_ID:
+            out[name] = build(BallStartFile, start, key).state()
+            continue
+        check_robot_id(name, robots_per_team, start, key)
+        out[name] = build(RobotStartFile, start, key).state()
+    return out
+
+
+def check_robot_id(name: str, robots_per_team: int, item: Item, key: str) -> None:
+    """``name`` is a robot of a team of ``robots_per_team``, else the error at ``key``."""
+    parsed = parse_robot_id(name)
+    if parsed is not None and parsed[1] <= robots_per_team:
+        return
+    if parsed is not None:
+        raise InputError(
+            f"robot '{name}' is beyond the team size (robots_per_team = {robots_per_team}: "
+            f"{HOME}1..{HOME}{robots_per_team}, {AWAY}1..{AWAY}{robots_per_team})",
+            source=item.source,
+            key=key,
+            line=item.key_line or item.line,
+        )
+    valid = list(all_robot_ids(robots_per_team))
+    if key.startswith("placement"):
+        valid.append(BALL_ID)
+    raise unknown(name, item, key, valid, what="robot")
 
 
 class _Checks:
@@ -363,6 +389,8 @@ class _Checks:
         check = expectation.check
         named = [getattr(check, "robot", None), *getattr(check, "robots", ())]
         for rid in named:
+            if rid is not None:
+                check_robot_id(rid, self.config.robots_per_team, entry, key)
             if rid is not None and rid not in self.robot_ids:
                 raise fail(
                     f"robot '{rid}' is not in this scenario (its robots: "
@@ -384,13 +412,15 @@ def _entries(item: Item | None, key: str, what: str) -> list[tuple[str, Item]]:
 def _script(item: Item | None, checks: _Checks) -> tuple[ScriptCommand, ...]:
     out = []
     for key, entry in _entries(item, "script", "timed commands"):
-        command = _script_command(entry, key, checks.robot_ids)
+        command = _script_command(entry, key, checks.robot_ids, checks.config.robots_per_team)
         checks.script(command, entry, key)
         out.append(command)
     return tuple(sorted(out, key=lambda c: c.t_s))
 
 
-def _script_command(entry: Item, key: str, robot_ids: tuple[str, ...]) -> ScriptCommand:
+def _script_command(
+    entry: Item, key: str, robot_ids: tuple[str, ...], robots_per_team: int
+) -> ScriptCommand:
     if not entry.is_mapping():
         raise fail("expected a mapping {t, robot|ball, command, ...}", entry, key)
     header_keys = {f.name for f in fields(ScriptEntryFile)}
@@ -403,6 +433,7 @@ def _script_command(entry: Item, key: str, robot_ids: tuple[str, ...]) -> Script
     if (head.robot is None) == (head.ball is None):
         raise fail("give robot: ID or ball: true (one of them)", entry, key)
     if head.robot is not None:
+        check_robot_id(head.robot, robots_per_team, values["robot"], key)
         if head.robot not in robot_ids:
             raise fail(f"robot '{head.robot}' is not in this scenario", values["robot"], key)
         table: Mapping[str, type] = ROBOT_ACTIONS
@@ -461,12 +492,16 @@ def _describe(kind: str, body: Item, check: object) -> str:
     return f"{kind}({', '.join(parts)})"
 
 
-def _config(item: Item | None, overrides: tuple[str | Path, ...]) -> Config:
+def _config(top: ScenarioFile, item: Item | None, overrides: tuple[str | Path, ...]) -> Config:
     root = load_config_item()
     if item is not None:
         if not item.is_mapping():
             raise fail("expected a mapping of config overrides", item, "config")
         root = merge(root, item)
+    keys = {"league": top.league, "robots_per_team": top.robots_per_team}
+    given = {k: v for k, v in keys.items() if v is not None}
+    if given:  # the file's top-level league and team size: config keys
+        root = merge(root, Item(given, root.source, root.line))
     for path in overrides:
         root = merge(root, load_yaml(path))
     return config_from_item(root)
@@ -498,14 +533,14 @@ def scenario_from_item(
 ) -> Scenario:
     """Validate a scenario tree; ``config_overrides`` are files applied after the scenario's own."""
     top = build(ScenarioFile, item)
-    config = _config(top.config, config_overrides)
+    config = _config(top, top.config, config_overrides)
     duration = _duration(top, item)
-    placement = _placement(top.placement)
+    placement = _placement(top.placement, config.robots_per_team)
     # a placement that names robots puts only those on the field
-    robot_ids = tuple(r for r in ROBOT_IDS if r in placement) or ROBOT_IDS
+    ids = in_order(r for r in placement if r != BALL_ID) or all_robot_ids(config.robots_per_team)
     teams = _teams(top.teams)
     full = config.rules.halves * config.rules.half_duration_s
-    checks = _Checks(config, duration if duration is not None else full, robot_ids)
+    checks = _Checks(config, duration if duration is not None else full, ids)
     checks.placement(top.placement, placement)
     expectations = []
     for key, entry in _entries(top.expect, "expect", "expectations"):
@@ -523,7 +558,7 @@ def scenario_from_item(
         script=_script(top.script, checks),
         expectations=tuple(expectations),
         description=top.description,
-        robot_ids=robot_ids,
+        robot_ids=ids,
     )
 
 

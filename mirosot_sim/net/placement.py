@@ -17,7 +17,7 @@ every robot the team leaves out). Empty: the placement is used. The laws checked
 - penalty kick: at most one robot of the team reaching into the defending team's half (the
   kicker, or the defending goalkeeper);
 - free ball: at most one robot of the team in the ball's quarter, none nearer the ball than
-  ``FREE_BALL_DISTANCE_M`` less a centimetre.
+  ``rules.free_ball_distance_m`` less a centimetre.
 
 "Wholly" and "reaching into" use the footprint's extent along the axis, (size/2)(|cos| + |sin|);
 for the centre circle a robot is outside when its centre is at least the radius plus half its
@@ -29,13 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
-from mirosot_sim.match.formations import (
-    FREE_BALL_DISTANCE_M,
-    Placement,
-    RobotPose,
-    own_side,
-    team_ids,
-)
+from mirosot_sim.match.formations import Placement, RobotPose, own_side
 from mirosot_sim.match.formations import placement_problems as formation_problems
 from mirosot_sim.match.referee import Referee
 from mirosot_sim.teams import team_of
@@ -58,7 +52,7 @@ def placement_problems(
 ) -> list[str]:
     """What is wrong with ``team``'s placement ``robots`` for the restart ``kind`` (an event
     kind) taken by ``restart_team``, the referee's ``formation`` standing for the rest."""
-    own = set(team_ids(team))
+    own = set(referee.formations.team_ids(team))
     problems = [f"{rid} is not a robot of {team}" for rid in robots if rid not in own]
     if problems:
         return problems
@@ -100,7 +94,8 @@ def _restart_problems(
         if len(into) > 1:
             return [f"{', '.join(into)} reach into the defending half (one may)"]
     if kind == "free_ball":
-        return _free_ball_problems(team, formation.ball, poses)
+        distance = referee.rules.free_ball_distance_m
+        return _free_ball_problems(team, formation.ball, poses, distance)
     return []
 
 
@@ -122,14 +117,14 @@ def _kickoff_problems(
 
 
 def _free_ball_problems(
-    team: str, ball: tuple[float, float], poses: Mapping[str, RobotPose]
+    team: str, ball: tuple[float, float], poses: Mapping[str, RobotPose], distance: float
 ) -> list[str]:
     bx, by = ball
     in_quarter = [rid for rid, (x, y, _) in poses.items() if x * bx > 0.0 and y * by > 0.0]
     problems = []
     if len(in_quarter) > 1:
         problems.append(f"{', '.join(in_quarter)} in the ball's quarter (one may)")
-    near = FREE_BALL_DISTANCE_M - FREE_BALL_TOLERANCE_M
+    near = distance - FREE_BALL_TOLERANCE_M
     for rid, (x, y, _) in poses.items():
         if math.hypot(x - bx, y - by) < near:
             problems.append(f"{rid} nearer the ball than {near:.2f} m")

@@ -1,8 +1,8 @@
 """A snapshot of the ground truth after a physics step, as plain numpy arrays (SI units).
 
 Everything outside the physics layer (referee, vision, observers) reads snapshots, never pymunk.
-Robots are indexed in the fixed order of :data:`mirosot_sim.teams.ROBOT_IDS` (home1..home3,
-away1..away3), or the subset of it that a world was built with.
+Robots are indexed in the fixed order of :func:`mirosot_sim.teams.robot_ids` (home1..homeN,
+away1..awayN), or the subset of it that a world was built with.
 :meth:`mirosot_sim.physics.World.snapshot` makes a new one after each step it is asked for, with
 read-only arrays that nothing else shares. This module imports no pymunk: vision and the referee
 read snapshots without loading the physics engine.

@@ -1,6 +1,6 @@
 """The physics world: a pymunk Space with the field's walls, up to six robots and the ball (SI).
 
-Built in a fixed order (walls in the boundary's order, robots in ``ROBOT_IDS`` order, the ball,
+Built in a fixed order (walls in the boundary's order, robots in snapshot order, the ball,
 the wheel probes, the joints), stepped with a fixed ``dt = 1 / physics_rate_hz`` on one thread,
 and commanded only through this class's methods: same config and same commands give
 bit-identical snapshots. Nothing here reads a clock or a random generator.
@@ -43,7 +43,8 @@ from mirosot_sim.physics.bodyio import BodyIO, X, Y, space_stepper
 from mirosot_sim.physics.robot import WHEEL_COLUMNS, RobotFleet, observe
 from mirosot_sim.physics.snapshot import Snapshot, new_snapshot
 from mirosot_sim.physics.walls import wall_polygons
-from mirosot_sim.teams import ROBOT_IDS
+from mirosot_sim.teams import HOME, in_order, parse_robot_id
+from mirosot_sim.teams import robot_ids as all_robot_ids
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -60,16 +61,23 @@ COLLISION_SLOP_M = 0.0005
 #: (below 0.1 mm) after 17 steps, 0.07 s.
 OVERLAP_CORRECTION_PER_STEP = 0.2
 
-#: Where robots start before anything places them: (x, y, heading) by id, home on the -x half
-#: facing +x, away mirrored.
-_START = {
-    "home1": (-0.60, 0.0, 0.0),
-    "home2": (-0.30, 0.25, 0.0),
-    "home3": (-0.30, -0.25, 0.0),
-    "away1": (0.60, 0.0, math.pi),
-    "away2": (0.30, -0.25, math.pi),
-    "away3": (0.30, 0.25, math.pi),
-}
+#: Where home's robots 1 to 3 start before anything places them (x, y in m), facing +x;
+#: robots 4 to 11 stand in two columns of four (START_COLUMNS_X by START_ROWS_Y). Away's are
+#: turned by 180 degrees about the centre spot.
+_START = ((-0.60, 0.0), (-0.30, 0.25), (-0.30, -0.25))
+START_COLUMNS_X = (-0.12, -0.42)
+START_ROWS_Y = (-0.45, -0.15, 0.15, 0.45)
+
+
+def start_pose(rid: str) -> tuple[float, float, float]:
+    """Where robot ``rid`` starts before anything places it: (x, y, heading)."""
+    team, number = parse_robot_id(rid) or (HOME, 1)
+    if number <= len(_START):
+        x, y = _START[number - 1]
+    else:
+        k = number - len(_START) - 1
+        x, y = START_COLUMNS_X[k // 4 % 2], START_ROWS_Y[k % 4]
+    return (x, y, 0.0) if team == HOME else (-x, -y, math.pi)
 
 
 class NonFiniteError(ValueError):
@@ -80,17 +88,23 @@ class NonFiniteError(ValueError):
 class World:
     """The truth of a match: bodies, contacts and the clock, advanced one physics step at a time.
 
-    ``robot_ids`` (a subset of ``ROBOT_IDS``, kept in that order) names the robots; arrays of
+    ``robot_ids`` (robots of teams of ``config.robots_per_team``; all of them when not given)
+    names the robots, kept in snapshot order (:func:`mirosot_sim.teams.in_order`); arrays of
     commands and snapshot rows follow that order.
     """
 
-    def __init__(self, config: Config, robot_ids: Sequence[str] = ROBOT_IDS) -> None:
-        unknown = [r for r in robot_ids if r not in ROBOT_IDS]
+    def __init__(self, config: Config, robot_ids: Sequence[str] | None = None) -> None:
+        valid = all_robot_ids(config.robots_per_team)
+        if robot_ids is None:
+            robot_ids = valid
+        unknown = [r for r in robot_ids if r not in valid]
         if unknown or len(set(robot_ids)) != len(robot_ids):
-            raise ValueError(f"robot ids must be distinct names from {ROBOT_IDS}, got {robot_ids}")
+            raise ValueError(
+                f"robot ids must be distinct names from {', '.join(valid)}, got {robot_ids}"
+            )
         self.config = config
         self.field = Field(config.field)
-        self.robot_ids: tuple[str, ...] = tuple(r for r in ROBOT_IDS if r in robot_ids)
+        self.robot_ids: tuple[str, ...] = in_order(robot_ids)
         self._index = {rid: i for i, rid in enumerate(self.robot_ids)}
         self.substeps = config.physics.substeps
         self.dt = config.physics.physics_dt_s
@@ -166,7 +180,7 @@ class World:
         self._space_step = space_stepper(self._io)
         self._write, self._read = self._io.write, self._io.read
         for rid in self.robot_ids:
-            self.place_robot(rid, *_START[rid])
+            self.place_robot(rid, *start_pose(rid))
         self.place_ball(0.0, 0.0)
 
     def _check_order(self) -> None:

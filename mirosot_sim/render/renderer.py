@@ -3,6 +3,7 @@
 Field frame in metres (origin at the centre spot, x to the right towards the goal at +x, y up on
 the screen), mapped to pixels by a :class:`~mirosot_sim.render.view.FieldView` at a configurable
 scale (pixels per metre). The static field (walls, corner triangles, goal pockets, goal areas,
+penalty areas on a field that has them (the middle league),
 centre line and circle, marks, the goals in the colour of the team defending them, the legend
 strip) is drawn once per end-assignment onto a background Surface that every frame starts from;
 then, in this order: ball trail (in pieces, broken where the ball was placed), avoidance
@@ -257,6 +258,8 @@ class Renderer:
         pg.draw.circle(surf, style.LINE, centre, max(1.0, self.view.length_px(style.CENTRE_SPOT_M)))
         for side in (1, -1):
             pg.draw.rect(surf, style.LINE, self._rect(*f.goal_area_rect(side)), lw)
+            if f.has_penalty_area:
+                pg.draw.rect(surf, style.LINE, self._rect(*f.penalty_area_rect(side)), lw)
             pg.draw.line(surf, style.LINE, *self._px([(side * hl, -gw), (side * hl, gw)]), 1)
         marks = [f.penalty_mark(s) for s in (1, -1)]
         marks += [f.free_ball_mark((sx, sy)) for sx in (1, -1) for sy in (1, -1)]

@@ -1,15 +1,22 @@
-"""The built-in ``default`` team: a goalkeeper, an attacker chosen by earliest arrival and a
-supporter that blocks or offers a pass (paper Section 2: the nearest robot goes to the ball,
-an action selection gives the hit point, direction of hit and hit speed).
+"""The built-in ``default`` team, for any team size: a goalkeeper, an attacker chosen by
+earliest arrival, a supporter that blocks or offers a pass, and with more robots defenders and
+further supporters (paper Section 2: the nearest robot goes to the ball, an action selection
+gives the hit point, direction of hit and hit speed).
 
-Roles each tick, in the team's own frame (own goal at -x):
-- keeper (the team's first robot): on its goal line, following the ball's predicted crossing
-  point, clearing the ball when it rests in the goal area;
-- attacker: of the two field robots, the one that reaches the ball first by the planner's travel
+Roles each tick, from the play (not from robot numbers), in the team's own frame (own goal at -x):
+- keeper: the robot nearest the own goal, held while no other robot is KEEPER_TAKEOVER_M nearer
+  (at first the lowest number, which every restart puts in the goal area); on its goal line,
+  following the ball's predicted crossing point, clearing the ball when it rests in the goal area;
+- attacker: of the field robots, the one that reaches the ball first by the planner's travel
   time to the intercept point, with hysteresis so the choice does not flicker; it shoots, passes,
   clears or dribbles;
-- supporter: the other one, blocking between ball and own goal when the ball is in the own half,
-  else waiting for a pass in the opponents' half, outside their goal area.
+- supporter: blocking between ball and own goal when the ball is in the own half, else waiting
+  for a pass in the opponents' half, outside their goal area;
+- with four robots or more, the other field robots alternate: defenders (block spots beside
+  the supporter's on the ball's line when the ball is in the own half, else holding the own
+  half) and further supporters (pass spots spread over the width ahead of the ball). Each spot
+  goes to the nearest free robot, and the robots keep their spots until another share of them
+  is ROLE_SWITCH_M shorter in all.
 
 A ball that has not moved for STUCK_S (robots crowding it, pinning it at a wall, or no robot
 able to line up behind it) is pushed loose along the line the robot reaches it on, before the
@@ -88,6 +95,15 @@ WAIT_BESIDE_AREA = 2.0
 #: Where the supporter waits for a pass (m, team frame) and how far from the attacker it keeps.
 SUPPORT_X_M = 0.30
 SUPPORT_Y_M = 0.25
+#: Another robot takes over as keeper when it is this much nearer the own goal centre (m).
+KEEPER_TAKEOVER_M = 0.30
+#: The field robots beyond attacker and supporter swap spots only when that shortens their
+#: ways to them by this much in all (m): no flicker between near-equal shares.
+ROLE_SWITCH_M = 0.15
+#: Defenders hold the own half at this fraction of the half length when the ball is upfield.
+DEFENDER_HOLD_X = -0.45
+#: Further supporters wait this far ahead of the ball (m), spread over the width.
+SUPPORT_AHEAD_M = 0.30
 #: Shoot when closer than this to the goal (m) with a clear line; else pass or dribble.
 SHOOT_RANGE_M = 1.0
 #: A robot this close (m, centre to ball) behind the ball and facing it shoots along its line
@@ -199,6 +215,8 @@ class DefaultStrategy:
         self._shot_aims: dict[str, float] = {}  # the y of each robot's last shot aim
         self._layout_of: tuple[Field, Config, _Layout] | None = None  # the last view's
         self._ball_still: tuple[float, float, float] | None = None  # where and since when (s)
+        self.keeper_id: str | None = None  # the keeper's id, held (see KEEPER_TAKEOVER_M)
+        self.spots_of: dict[str, int] = {}  # the extra field robots' spots (index), held
 
     def _striker(self, robot_id: str) -> actions.Striker:
         striker = self.strikers.get(robot_id)
@@ -264,7 +282,7 @@ class DefaultStrategy:
         if (
             behind
             and gap < UNSTICK_RAM_M
-            and (robot is view.own[0] or not into_area)
+            and (robot.id == self.keeper_id or not into_area)
             and not pinned
         ):
             return _push(view, robot, ball, aim)
@@ -275,7 +293,8 @@ class DefaultStrategy:
         if not view.own:
             return {}
         layout = self._layout(view)
-        keeper, field_players = view.own[0], view.own[1:]
+        keeper = self._choose_keeper(view)
+        field_players = tuple(r for r in view.own if r is not keeper)
         stuck = self._stuck(view)
         out: dict[str, Command] = {keeper.id: self._keeper(view, layout, keeper, stuck)}
         if not field_players:
@@ -295,15 +314,111 @@ class DefaultStrategy:
                     break
             attack = self._attack(view, layout, attacker, intercept)
         attack = out[attacker_id] = self._clear_of_own_area(layout, attacker, attack)
-        for robot in field_players:
-            if robot is not attacker:
+        others = [r for r in field_players if r is not attacker]
+        if len(others) > 1:
+            self._extra_roles(view, layout, attacker, others, out)
+        for robot in others:
+            if robot.id not in out:
                 cmd = self._clear_of_own_area(layout, robot, self._support(view, layout, attacker))
                 out[robot.id] = self._apart_from(cmd, attack, attacker, layout)
+            else:
+                out[robot.id] = self._apart_from(out[robot.id], attack, attacker, layout)
         for robot in field_players:
             if _shoving(view, layout, robot):
                 out[robot.id] = WheelSpeeds(0.0, 0.0)
             elif _pushing(view, robot, out[robot.id]):
                 out[robot.id] = Hold()
+        return out
+
+    def _choose_keeper(self, view: TeamView) -> RobotView:
+        """The keeper: held while no robot is KEEPER_TAKEOVER_M nearer the own goal centre
+        (at first the team's lowest number, which each restart puts in its goal area)."""
+        own = view.own
+        gx = -view.field.half_length
+        keeper = own[0]
+        for r in own:
+            if r.id == self.keeper_id:
+                keeper = r
+                break
+        nearest = min(own, key=lambda r: math.hypot(r.x - gx, r.y))
+        reach = math.hypot(keeper.x - gx, keeper.y) - KEEPER_TAKEOVER_M
+        if nearest is not keeper and math.hypot(nearest.x - gx, nearest.y) < reach:
+            keeper = nearest
+        self.keeper_id = keeper.id
+        return keeper
+
+    def _extra_roles(
+        self,
+        view: TeamView,
+        layout: _Layout,
+        attacker: RobotView,
+        others: list[RobotView],
+        out: dict[str, Command],
+    ) -> None:
+        """Commands in ``out`` for all of ``others`` but the supporter (the one left out, who
+        supports as in a three-a-side team): defenders and further supporters on the spots of
+        :meth:`_spots`, each spot to the nearest robot, shares held (ROLE_SWITCH_M)."""
+        spots = self._spots(view, layout, len(others))
+        # the supporter: the robot nearest its own target
+        main = self._support(view, layout, attacker)
+        assert isinstance(main, GoToPose)
+        helper = min(others, key=lambda r: math.hypot(r.x - main.x, r.y - main.y))
+        rest = [r for r in others if r is not helper]
+
+        def cost(share: Mapping[str, int]) -> float:
+            return sum(
+                math.hypot(r.x - spots[share[r.id]][0], r.y - spots[share[r.id]][1]) for r in rest
+            )
+
+        held = {r.id: self.spots_of.get(r.id, -1) for r in rest}
+        valid = all(0 <= k < len(spots) for k in held.values()) and len(set(held.values())) == len(
+            held
+        )
+        fresh = _nearest_share(rest, spots)
+        share = held if valid and cost(held) <= cost(fresh) + ROLE_SWITCH_M else fresh
+        self.spots_of = dict(share)
+        for r in rest:
+            x, y, theta = spots[share[r.id]]
+            cmd = self._clear_of_own_area(layout, r, GoToPose(x, y, theta))
+            out[r.id] = cmd
+
+    def _spots(
+        self, view: TeamView, layout: _Layout, count: int
+    ) -> list[tuple[float, float, float]]:
+        """``count - 1`` spots for the field robots beyond attacker and supporter, alternately a
+        defender's and a further supporter's (team frame: x, y, heading)."""
+        bx, by = view.ball.x, view.ball.y
+        hl, hw = view.field.half_length, view.field.half_width
+        size = layout.size
+        y_max = hw - 2.0 * size
+        gx = -layout.goal_x
+        dx, dy = bx - gx, by
+        d = math.hypot(dx, dy) or 1.0
+        spacing = layout.spacing
+        out: list[tuple[float, float, float]] = []
+        defenders = supporters = 0
+        for k in range(count - 1):
+            if k % 2 == 0:  # a defender
+                defenders += 1
+                j = (defenders + 1) // 2 * (1 if defenders % 2 else -1)  # +1, -1, +2, -2 ...
+                if bx < 0.0:  # beside the supporter's block, on the ball's line
+                    nx, ny = -dy / d, dx / d
+                    x = gx + BLOCK_DISTANCE_M * dx / d + j * spacing * nx
+                    y = BLOCK_DISTANCE_M * dy / d + j * spacing * ny
+                    x = max(x, layout.block_x)
+                else:  # hold the own half
+                    x = DEFENDER_HOLD_X * hl
+                    y = j * hw / 3.0 + 0.5 * by
+                y = min(max(y, -y_max), y_max)
+                out.append((x, y, math.atan2(by - y, bx - x)))
+            else:  # a further supporter: ahead of the ball, spread over the width
+                supporters += 1
+                x = min(max(bx, 0.0) + SUPPORT_AHEAD_M, layout.opponents_near_x - 2.0 * size)
+                side = -1.0 if by >= 0.0 else 1.0
+                lane = (supporters + 1) // 2 * (1 if supporters % 2 else -1)
+                y = side * SUPPORT_Y_M + lane * (hw / 2.0)
+                y = min(max(y, -y_max), y_max)
+                out.append((x, y, 0.0))
         return out
 
     @staticmethod
@@ -422,8 +537,8 @@ class DefaultStrategy:
         self, view: TeamView, robot: RobotView, ball: tuple[float, float]
     ) -> tuple[float, float] | None:
         width = view.config.robot.size_m
-        for mate in view.own[1:]:
-            if mate.id == robot.id or mate.x < ball[0] + 0.15:
+        for mate in view.own:
+            if mate.id in (robot.id, self.keeper_id) or mate.x < ball[0] + 0.15:
                 continue
             if actions.line_is_clear(ball, (mate.x, mate.y), view.opponents, width):
                 return (mate.x + 0.1, mate.y)  # lead the receiver towards the goal
@@ -445,6 +560,27 @@ class DefaultStrategy:
         if math.hypot(attacker.x - x, attacker.y - y) < 0.15:
             y = -y
         return GoToPose(x, y, 0.0)
+
+
+def _nearest_share(
+    robots: list[RobotView], spots: list[tuple[float, float, float]]
+) -> dict[str, int]:
+    """Each robot's spot (index): the shortest robot-spot way first, then the next among the
+    free ones (greedy; ties by robot order, then spot order)."""
+    pairs = sorted(
+        (math.hypot(r.x - s[0], r.y - s[1]), i, k)
+        for i, r in enumerate(robots)
+        for k, s in enumerate(spots)
+    )
+    share: dict[str, int] = {}
+    used: set[int] = set()
+    for _, i, k in pairs:
+        rid = robots[i].id
+        if rid in share or k in used:
+            continue
+        share[rid] = k
+        used.add(k)
+    return share
 
 
 def _crosses_area(layout: _Layout, x0: float, y0: float, x1: float, y1: float) -> bool:

@@ -59,7 +59,8 @@ import numpy as np
 from mirosot_sim.config.schema import VisionConfig
 from mirosot_sim.physics.snapshot import FloatArray
 from mirosot_sim.records import record_maker
-from mirosot_sim.teams import BALL_ID, HOME, ROBOT_IDS
+from mirosot_sim.teams import BALL_ID, HOME
+from mirosot_sim.teams import robot_ids as all_robot_ids
 from mirosot_sim.vision.camera import (
     BoolArray,
     Detections,
@@ -109,7 +110,7 @@ class Estimator:
         config: VisionConfig,
         dt_s: float,
         *,
-        robot_ids: tuple[str, ...] = ROBOT_IDS,
+        robot_ids: tuple[str, ...] = all_robot_ids(3),
         tuning: EstimatorTuning | None = None,
     ) -> None:
         if dt_s <= 0.0:
