@@ -35,12 +35,18 @@ from mirosot_sim.config import (
     load_yaml,
     merge,
 )
-from mirosot_sim.config.loader import fail, field_name, unknown
+from mirosot_sim.config.loader import fail, field_name, unknown, with_league
 from mirosot_sim.config.schema import bounded, non_negative, positive
 from mirosot_sim.errors import InputError
 from mirosot_sim.field import Field, robot_footprint
 from mirosot_sim.match.expectations import EXPECTATIONS, Expectation
-from mirosot_sim.match.formations import _inside_square, _square_point_distance, _squares_overlap
+from mirosot_sim.match.formations import (
+    Formations,
+    _inside_square,
+    _square_point_distance,
+    _squares_overlap,
+    formation_problems,
+)
 from mirosot_sim.match.script import (
     BALL_ACTIONS,
     ROBOT_ACTIONS,
@@ -504,7 +510,30 @@ def _config(top: ScenarioFile, item: Item | None, overrides: tuple[str | Path, .
         root = merge(root, Item(given, root.source, root.line))
     for path in overrides:
         root = merge(root, load_yaml(path))
-    return config_from_item(root)
+    config = config_from_item(root)
+    _check_formations(config, with_league(root))
+    return config
+
+
+def _check_formations(config: Config, root: Item) -> None:
+    """Every restart's formation fits the field for the team size, else the error at
+    ``robots_per_team`` (where the file, the league or the default sets it)."""
+    formations = Formations(
+        Field(config.field),
+        config.robot.size_m,
+        config.ball.diameter_m / 2.0,
+        config.robots_per_team,
+        config.rules.free_ball_distance_m,
+    )
+    problems = formation_problems(formations)
+    if problems:
+        n = config.robots_per_team
+        raise fail(
+            f"{n} robots a side do not fit this field ({config.field.length_m:g} x "
+            f"{config.field.width_m:g} m): {problems[0]}",
+            root.value["robots_per_team"],
+            "robots_per_team",
+        )
 
 
 def _duration(top: ScenarioFile, item: Item) -> float | None:

@@ -1,6 +1,7 @@
-"""Teams by colour: the protocol names teams ``blue`` and ``yellow`` and robots 0, 1, 2 per colour.
+"""Teams by colour: the protocol names teams ``blue`` and ``yellow`` and robots 0..N-1 per colour.
 
-The simulator names teams ``home`` and ``away`` and robots ``home1``.. ``away3``. One
+The simulator names teams ``home`` and ``away`` and robots ``home1``.. ``awayN`` (N the match's
+team size; the protocol's robot numbers are 0..N-1 within each colour). One
 :class:`Colours` holds the mapping of one server (``--home-colour``): home is blue by default.
 Robot number k of a colour is the team's robot ``<team><k+1>``, when the scenario has it.
 """
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from mirosot_sim.teams import AWAY, HOME
+from mirosot_sim.teams import AWAY, HOME, robot_number
 
 BLUE, YELLOW = "blue", "yellow"
 COLOURS = (BLUE, YELLOW)
@@ -46,5 +47,5 @@ class Colours:
 
     @staticmethod
     def number(robot_id: str) -> int:
-        """The protocol's robot number (from 0 within the colour) of ``home1``.. ``away3``."""
-        return int(robot_id.removeprefix(HOME).removeprefix(AWAY)) - 1
+        """The protocol's robot number (from 0 within the colour) of ``home1``.. ``awayN``."""
+        return robot_number(robot_id) - 1
