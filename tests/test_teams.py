@@ -9,7 +9,9 @@ from pathlib import Path
 
 import yaml
 
-from mirosot_sim.teams import AWAY, BALL_ID, HOME, ROBOT_IDS, TEAMS, Team, other_team, team_of
+from mirosot_sim.teams import AWAY, BALL_ID, HOME, TEAMS, Team, other_team, robot_ids, team_of
+
+ROBOT_IDS = robot_ids(3)
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -11,9 +11,11 @@ import pytest
 from mirosot_sim.config import VisionConfig, default_config
 from mirosot_sim.geometry import mirrored_robot
 from mirosot_sim.physics.snapshot import Snapshot
-from mirosot_sim.teams import ROBOT_IDS
+from mirosot_sim.teams import robot_ids
 from mirosot_sim.vision import Camera, Detections, Estimate, Estimator, wrap_angles
 from mirosot_sim.vision.estimate import mirrored_ball
+
+ROBOT_IDS = robot_ids(3)
 
 CONFIG = default_config()
 DT = CONFIG.physics.camera_dt_s  # 1/60 s

@@ -37,7 +37,7 @@ class OneLineParser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="mirosot-sim",
-        description="MiroSot small-league (3 vs 3) robot soccer simulator.",
+        description="MiroSot robot soccer simulator (small league 3 vs 3, middle league 5 vs 5).",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
 
 
 def register(sub: Any) -> None:
-    p = sub.add_parser("run", help="play a scenario (a scripted 3v3 match) headless")
+    p = sub.add_parser("run", help="play a scenario (a scripted match) headless")
     p.add_argument("scenario", metavar="SCENARIO.yaml")
     p.add_argument(
         "--config",

@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -307,29 +308,86 @@ class Formations:
         self._spread(ids[2:], spots, other_half, robots, ball)
         return Placement(robots, ball)
 
-    def every_restart(self) -> Iterator[tuple[str, str, Placement]]:
-        """Each restart a match can place, named (kind, what) for an error message."""
+    def every_restart(self) -> Iterator[Restart]:
+        """Each restart a match can place, at both ends."""
         for home_side in (-1, 1):
             for team in TEAMS:
-                yield "kickoff", f"{team} kicking off", self.kickoff(team, home_side)
-                yield "goal_kick", f"{team} taking it", self.goal_kick(team, home_side)
-                yield "penalty_kick", f"{team} taking it", self.penalty_kick(team, home_side)
-            for quarter in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
-                yield "free_ball", f"in quarter {quarter}", self.free_ball(quarter, home_side)
+                yield Restart("kickoff", team, None, home_side, self.kickoff(team, home_side))
+                yield Restart("goal_kick", team, None, home_side, self.goal_kick(team, home_side))
+                yield Restart(
+                    "penalty_kick", team, None, home_side, self.penalty_kick(team, home_side)
+                )
+            for q in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+                yield Restart("free_ball", None, q, home_side, self.free_ball(q, home_side))
+
+
+class Restart(NamedTuple):
+    """One restart's placement: its kind, the team taking it (None: a free ball), the free
+    ball's quarter, the goal home defends."""
+
+    kind: str
+    team: str | None
+    quarter: tuple[int, int] | None
+    home_side: int
+    placement: Placement
+
+    @property
+    def what(self) -> str:
+        """Which one, for a message: ``home taking it``, ``in quarter (1, -1)``."""
+        who = f"{self.team} taking it" if self.team else f"in quarter {self.quarter}"
+        return f"{who}, home defending {'-x' if self.home_side < 0 else '+x'}"
 
 
 def formation_problems(formations: Formations) -> list[str]:
-    """What is wrong with any restart of a match (each restart's first problem), empty when
-    every formation fits the field."""
+    """What is wrong with any restart of a match (each restart kind's first problem), empty when
+    every formation fits the field. A quick vectorised test clears the placements that are
+    plainly fine (footprints well inside the walls, centres farther apart than a diagonal);
+    only the others go through :func:`placement_problems`."""
     out = []
     seen: set[str] = set()
     f = formations
-    for kind, what, placement in f.every_restart():
-        problems = placement_problems(f.field, f.robot_size, f.ball_radius, placement)
-        if problems and kind not in seen:
+    for restart in f.every_restart():
+        kind = restart.kind
+        if kind in seen or _plainly_fine(f, restart.placement):
+            continue
+        problems = placement_problems(f.field, f.robot_size, f.ball_radius, restart.placement)
+        if problems:
             seen.add(kind)
-            out.append(f"{kind} ({what}): {problems[0]}")
+            out.append(f"{kind} ({restart.what}): {problems[0]}")
     return out
+
+
+def _plainly_fine(f: Formations, placement: Placement) -> bool:
+    """Whether a placement surely has no problem: every footprint's corners inside the walls
+    and no wall vertex inside a footprint (one vectorised pass), the ball its radius inside, and
+    every two robots (and a robot and the ball) farther apart than their diagonals."""
+    poses = np.array(list(placement.robots.values()), dtype=float).reshape(-1, 3)
+    field, h = f.field, f.robot_size / 2.0
+    reach = f.robot_size / math.sqrt(2.0)
+    if not field.contains(*placement.ball, margin=f.ball_radius):
+        return False
+    c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])  # (n, 1)
+    u = np.array([h, -h, -h, h])
+    v = np.array([h, h, -h, -h])
+    corners = np.stack([poses[:, 0:1] + c * u - s * v, poses[:, 1:2] + s * u + c * v], axis=-1)
+    if (field.signed_distance(corners.reshape(-1, 2)) < 0.0).any():
+        return False
+    b = field.boundary  # wall vertices in each robot's frame: none strictly inside a square
+    dx, dy = b[None, :, 0] - poses[:, 0:1], b[None, :, 1] - poses[:, 1:2]
+    lu, lv = c * dx + s * dy, -s * dx + c * dy
+    if ((np.abs(lu) < h) & (np.abs(lv) < h)).any():
+        return False
+    bx, by = placement.ball  # the ball's centre in each robot's frame: off the square
+    du, dv = (
+        c[:, 0] * (bx - poses[:, 0]) + s[:, 0] * (by - poses[:, 1]),
+        -s[:, 0] * (bx - poses[:, 0]) + c[:, 0] * (by - poses[:, 1]),
+    )
+    gap = np.hypot(np.maximum(np.abs(du) - h, 0.0), np.maximum(np.abs(dv) - h, 0.0))
+    if (gap < f.ball_radius).any():
+        return False
+    xy = poses[:, :2]
+    d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+    return bool((d[np.triu_indices(len(poses), 1)] > 2.0 * reach).all())
 
 
 def placement_problems(

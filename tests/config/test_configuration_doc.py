@@ -17,26 +17,32 @@ from mirosot_sim.config import DEFAULT_CONFIG_PATH
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "configuration.md"
-#: A table row: | `section.key` | unit | default | range | what it does |
-ROW = re.compile(r"^\| `(\w+)\.(\w+)` \| [^|]* \| ([^|]*) \|", re.M)
+#: A table row: | `section.key` (or `key` at the top) | unit | default | range | what it does |
+ROW = re.compile(r"^\| `(\w+(?:\.\w+)?)` \| [^|]* \| ([^|]*) \|", re.M)
 
 
 def default_keys() -> dict[str, Any]:
     data = yaml.safe_load(DEFAULT_CONFIG_PATH.read_text(encoding="utf-8"))
-    return {f"{s}.{k}": v for s, section in data.items() for k, v in section.items()}
+    out: dict[str, Any] = {}
+    for s, section in data.items():
+        if isinstance(section, dict):
+            out.update({f"{s}.{k}": v for k, v in section.items()})
+        else:  # a key at the top: the league and the team size
+            out[s] = section
+    return out
 
 
 def documented() -> dict[str, str]:
     rows = ROW.findall(DOC.read_text(encoding="utf-8"))
-    out = {f"{s}.{k}": default.strip() for s, k, default in rows}
+    out = {key: default.strip() for key, default in rows}
     assert len(out) == len(rows), "a key has two rows"
     return out
 
 
 def test_every_default_key_has_a_row_and_every_row_a_key() -> None:
     keys, rows = default_keys(), documented()
-    assert len(keys) == 67  # 13 field, 9 robot, 5 motor, 8 ball, 5 physics, 5 vision, 3 control,
-    # 8 planner, 10 rules, 1 strategy (a new key needs a row in the page, and this count)
+    assert len(keys) == 74  # 2 at the top, 15 field, 9 robot, 5 motor, 8 ball, 5 physics,
+    # 5 vision, 3 control, 8 planner, 13 rules, 1 strategy (a new key needs a row, and this count)
     assert sorted(set(keys) - set(rows)) == []
     assert sorted(set(rows) - set(keys)) == []
 

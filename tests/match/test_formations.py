@@ -16,7 +16,9 @@ from mirosot_sim.match.formations import (
     placement_problems,
     team_ids,
 )
-from mirosot_sim.teams import AWAY, HOME, ROBOT_IDS, TEAMS, other_team, team_of
+from mirosot_sim.teams import AWAY, HOME, TEAMS, other_team, robot_ids, team_of
+
+ROBOT_IDS = robot_ids(3)
 
 ENDS = (-1, 1)  # the goal home defends
 QUARTERS = ((1, 1), (1, -1), (-1, 1), (-1, -1))

@@ -72,7 +72,8 @@ BASE = "duration_s: 1\n"
         ("duraton_s: 3\n", 2, "duraton_s", "did you mean 'duration_s'"),
         ("teams: {home: defualt}\n", 2, "teams.home", "did you mean 'default'"),
         ("placement:\n  home1: {x: 0.1}\n", 3, "placement.home1.y", "missing key 'y'"),
-        ("placement:\n  home7: {x: 0, y: 0}\n", 3, "placement.home7", "unknown key"),
+        ("placement:\n  home7: {x: 0, y: 0}\n", 3, "placement.home7", "beyond the team size"),
+        ("placement:\n  homer: {x: 0, y: 0}\n", 3, "placement.homer", "unknown robot 'homer'"),
         (
             "script:\n  - {t: 1, robot: home1, command: fly}\n",
             3,
@@ -111,8 +112,8 @@ BASE = "duration_s: 1\n"
         (
             "expect:\n  - min_clearance: {min_m: 0.1, robots: [home1, hom2]}\n",
             3,
-            "expect[0].min_clearance.robots[1]",
-            "must be one of home1",
+            "expect[0]",
+            "unknown robot 'hom2' (did you mean 'home2'?)",
         ),
         (
             "script:\n  - {robot: home1, command: wheel, left_mps: 1}\n",

@@ -16,7 +16,9 @@ import mirosot_sim.physics.world as world_module
 from mirosot_sim.config import default_config
 from mirosot_sim.physics import Snapshot, World
 from mirosot_sim.physics.bodyio import BodyIO
-from mirosot_sim.teams import ROBOT_IDS
+from mirosot_sim.teams import robot_ids
+
+ROBOT_IDS = robot_ids(3)
 
 CONFIG = default_config()
 N = len(ROBOT_IDS)
