@@ -37,4 +37,4 @@ def test_bench_physics_through_the_cli(capsys: pytest.CaptureFixture[str]) -> No
 
 def test_bench_physics_rejects_bad_arguments() -> None:
     with pytest.raises(SystemExit):
-        main(["--robots", "7"])
+        main(["--robots", "23"])  # 11 a side at most
