@@ -17,6 +17,7 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from mirosot_sim.errors import InputError
 from mirosot_sim.net import vision_wire
 from mirosot_sim.net.codec import MAX_DATAGRAM_BYTES
 from mirosot_sim.net.colours import BLUE, Colours
@@ -33,9 +34,17 @@ _isfinite = math.isfinite
 
 class FrameWriter:
     """The ``Environment`` datagrams of one match's robots (``robot_ids``, the snapshot's order)
-    with ``colours`` on ``field``."""
+    with ``colours`` on ``field``. Too many robots for the league's datagram is an InputError
+    at ``robots_per_team`` of ``source`` (the scenario)."""
 
-    def __init__(self, robot_ids: Sequence[str], colours: Colours, field: FieldConfig) -> None:
+    def __init__(
+        self,
+        robot_ids: Sequence[str],
+        colours: Colours,
+        field: FieldConfig,
+        *,
+        source: str = "",
+    ) -> None:
         self.robot_ids = tuple(robot_ids)
         blue = [colours.colour_of(team_of(rid)) == BLUE for rid in self.robot_ids]
         self._heads = [
@@ -48,6 +57,20 @@ class FrameWriter:
         self._blue = blue
         self._field = vision_wire.field_part(field)
         self._home_blue = colours.colour_of(HOME) == BLUE
+        # every number is a fixed-size double: the fullest frame's size is known now
+        full = [vision_wire.ball(0.0, 0.0, 0.0, 0.0)]
+        full += [vision_wire.robot(h, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0) for h in self._heads]
+        size = len(vision_wire.environment(1 << 31, full, self._field, 99, 99))
+        if size >= MAX_DATAGRAM_BYTES:
+            each = len(full[-1]) if len(full) > 1 else 1
+            most = (MAX_DATAGRAM_BYTES - 1 - (size - each * len(self._heads))) // each
+            raise InputError(
+                f"{len(self.robot_ids)} robots make a vision datagram of {size} bytes; the "
+                f"league's clients read at most {MAX_DATAGRAM_BYTES - 1}: serve plays at most "
+                f"{most // 2} robots a side",
+                source=source,
+                key="robots_per_team",
+            )
 
     def camera(
         self, step: int, detections: Detections, estimate: Estimate, score: dict[str, int]
@@ -95,5 +118,5 @@ class FrameWriter:
         home, away = score[HOME], score[AWAY]
         blue, yellow = (home, away) if self._home_blue else (away, home)
         data = vision_wire.environment(step, parts, self._field, blue, yellow)
-        assert len(data) < MAX_DATAGRAM_BYTES, len(data)  # 6 robots and a ball: about 450 bytes
+        assert len(data) < MAX_DATAGRAM_BYTES, len(data)  # checked for the fullest frame above
         return data

@@ -119,7 +119,9 @@ class Server:
         now = clock()
         self._last_heard = dict.fromkeys(options.remote, now)
         self._frame = b""
-        self._writer = FrameWriter(session.robot_ids, self.colours, config.field)
+        self._writer = FrameWriter(
+            session.robot_ids, self.colours, config.field, source=session.match.scenario.source
+        )
         # (yellowteam, number) -> (team, robot id) of every robot of a remote team
         self._remote_robots = {
             (self.colours.colour_of(team_of(rid)) == YELLOW, Colours.number(rid)): (

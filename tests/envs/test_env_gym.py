@@ -275,3 +275,14 @@ def test_velocity_targets_are_shaped_every_tick_of_a_step(mirror) -> None:  # ty
     assert runs[0].tobytes() == runs[1].tobytes()
     speed = math.hypot(*runs[1][BALL_SIZE + 4 : BALL_SIZE + 6]) * 2.5
     assert speed == pytest.approx(0.3 * 2.5, rel=0.1)  # up to 0.75 m/s in half a second
+
+
+def test_the_middle_league_layouts_have_five_robots_a_side() -> None:
+    env = gym.make(ENV_ID, scenario="scenarios/kickoff_5v5.yaml", action="command", **SHORT)
+    assert env.action_space.shape == (5 * 4,)  # 5 robots x (x, y, heading, speed)
+    assert env.observation_space.shape == (BALL_SIZE + 10 * ROBOT_SIZE,)  # 74
+    labels = env.unwrapped.observation_labels
+    assert labels[4] == "home1.x" and labels[-1] == "away5.omega"
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (74,) and np.all(np.abs(obs) <= 1.0)
+    env.close()

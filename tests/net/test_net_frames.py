@@ -9,10 +9,13 @@ import numpy as np
 import pytest
 import wire
 
+from mirosot_sim.errors import InputError
 from mirosot_sim.net import vision_wire
 from mirosot_sim.net.colours import Colours
 from mirosot_sim.net.frames import FrameWriter
 from mirosot_sim.physics.snapshot import Snapshot
+from mirosot_sim.teams import robot_ids
+from mirosot_sim.testing import config_with, snapshot
 from mirosot_sim.vision.camera import Detections
 from mirosot_sim.vision.estimate import Estimate
 
@@ -121,3 +124,23 @@ def test_tags_and_varints() -> None:
     assert vision_wire.varint(2**32 - 1) == b"\xff\xff\xff\xff\x0f"
     assert vision_wire.ROBOTS_BLUE == 3 << 3 | 2 and vision_wire.ROBOTS_YELLOW == 2 << 3 | 2
     assert vision_wire.robot_head(vision_wire.ROBOTS_BLUE, 1) == bytes([0x1A, 56, 0x08, 1])
+
+
+def test_a_middle_league_frame_numbers_five_a_colour_and_gives_its_field() -> None:
+    config = config_with("league: middle")
+    ids = robot_ids(5)
+    poses = {rid: (0.05 * k - 0.5, 0.02 * k, 0.0) for k, rid in enumerate(ids)}
+    writer = FrameWriter(ids, Colours("blue"), config.field)
+    env = wire.Environment.FromString(writer.truth(3, snapshot(poses), {"home": 0, "away": 0}))
+    assert [r.robot_id for r in env.frame.robots_blue] == list(range(5))  # home plays blue
+    assert [r.robot_id for r in env.frame.robots_yellow] == list(range(5))
+    home5 = env.frame.robots_blue[4]
+    assert (home5.x, home5.y) == pytest.approx(poses["home5"][:2])
+    assert (env.field.length, env.field.width) == pytest.approx((2.2, 1.8))
+
+
+def test_a_team_too_big_for_the_leagues_datagram_is_an_input_error() -> None:
+    config = config_with("robots_per_team: 11")
+    with pytest.raises(InputError, match="clients read at most 1023: serve plays at most 7"):
+        FrameWriter(robot_ids(11), Colours("blue"), config.field, source="big.yaml")
+    FrameWriter(robot_ids(7), Colours("blue"), config.field)  # 14 robots fit
