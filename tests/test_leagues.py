@@ -221,3 +221,27 @@ def test_the_5v5_scenario_is_a_full_middle_league_match() -> None:
     sc = load_scenario(ROOT / "scenarios" / "kickoff_5v5.yaml")
     assert sc.config.league == "middle" and sc.robot_ids == robot_ids(5)
     assert sc.duration_s is None and sc.match_duration_s == 600.0
+
+
+def test_the_keeper_is_held_while_a_restart_leaves_the_view_stale() -> None:
+    from mirosot_sim.strategy.base import RobotView, TeamView
+
+    config = config_with()
+    field = Field(config.field)
+
+    def view(restart: str | None, t: float) -> TeamView:
+        own = (
+            RobotView("home1", 0.68, 0.16, 0.0, 0.0, 0.0, 0.0),  # where it was before half time
+            RobotView("home2", -0.60, 0.0, 0.0, 0.0, 0.0, 0.0),
+        )
+        ball = np.array([0.2, 0.1])
+        return TeamView(t, HOME, own, (), ball, np.zeros(2), field, config, restart=restart)
+
+    strategy = DefaultStrategy(HOME, {}, np.random.default_rng(0))
+    strategy.keeper_id = "home1"
+    latency = config.vision.latency_frames
+    for tick in range(latency + 1):
+        strategy.decide(view("kickoff" if tick == 0 else None, tick / 60))
+        assert strategy.keeper_id == "home1", tick
+    strategy.decide(view(None, 1.0))
+    assert strategy.keeper_id == "home2"  # the view still shows it: 1.4 m nearer the goal

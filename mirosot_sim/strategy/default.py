@@ -216,6 +216,7 @@ class DefaultStrategy:
         self._layout_of: tuple[Field, Config, _Layout] | None = None  # the last view's
         self._ball_still: tuple[float, float, float] | None = None  # where and since when (s)
         self.keeper_id: str | None = None  # the keeper's id, held (see KEEPER_TAKEOVER_M)
+        self._keeper_held = 0  # ticks left on which nobody takes over (a stale view)
         self.spots_of: dict[str, int] = {}  # the extra field robots' spots (index), held
 
     def _striker(self, robot_id: str) -> actions.Striker:
@@ -332,7 +333,9 @@ class DefaultStrategy:
 
     def _choose_keeper(self, view: TeamView) -> RobotView:
         """The keeper: held while no robot is KEEPER_TAKEOVER_M nearer the own goal centre
-        (at first the team's lowest number, which each restart puts in its goal area)."""
+        (at first the team's lowest number, which each restart puts in its goal area). After a
+        restart the view shows where the robots were before the placement (for the camera's
+        latency; at half time at the other end), so the keeper is held until it shows them."""
         own = view.own
         gx = -view.field.half_length
         keeper = own[0]
@@ -340,6 +343,12 @@ class DefaultStrategy:
             if r.id == self.keeper_id:
                 keeper = r
                 break
+        if view.restart is not None:
+            self._keeper_held = view.config.vision.latency_frames + 1
+        if self._keeper_held > 0 and keeper.id == self.keeper_id:
+            self._keeper_held -= 1
+            return keeper
+        self._keeper_held = 0
         nearest = min(own, key=lambda r: math.hypot(r.x - gx, r.y))
         reach = math.hypot(keeper.x - gx, keeper.y) - KEEPER_TAKEOVER_M
         if nearest is not keeper and math.hypot(nearest.x - gx, nearest.y) < reach:
