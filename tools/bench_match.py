@@ -1,4 +1,4 @@
-"""Benchmark: a full default 3v3 match headless (see mirosot_sim/bench/match.py)."""
+"""Benchmark: a full default match headless, any league or team size (bench/match.py)."""
 
 import sys
 
