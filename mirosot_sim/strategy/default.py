@@ -217,7 +217,7 @@ class DefaultStrategy:
         self._ball_still: tuple[float, float, float] | None = None  # where and since when (s)
         self.keeper_id: str | None = None  # the keeper's id, held (see KEEPER_TAKEOVER_M)
         self._keeper_held = 0  # ticks left on which nobody takes over (a stale view)
-        self.spots_of: dict[str, int] = {}  # the extra field robots' spots (index), held
+        self.spots_of: dict[str, int] = {}  # with 4+ robots: the field robots' spots, held
 
     def _striker(self, robot_id: str) -> actions.Striker:
         striker = self.strikers.get(robot_id)
@@ -364,32 +364,30 @@ class DefaultStrategy:
         others: list[RobotView],
         out: dict[str, Command],
     ) -> None:
-        """Commands in ``out`` for all of ``others`` but the supporter (the one left out, who
-        supports as in a three-a-side team): defenders and further supporters on the spots of
-        :meth:`_spots`, each spot to the nearest robot, shares held (ROLE_SWITCH_M)."""
-        spots = self._spots(view, layout, len(others))
-        # the supporter: the robot nearest its own target
+        """Commands in ``out`` for ``others`` (two or more field robots besides the attacker):
+        the supporter's target of a three-a-side team and the spots of :meth:`_spots`, each
+        spot to the nearest robot, the shares held unless another is ROLE_SWITCH_M shorter."""
         main = self._support(view, layout, attacker)
         assert isinstance(main, GoToPose)
-        helper = min(others, key=lambda r: math.hypot(r.x - main.x, r.y - main.y))
-        rest = [r for r in others if r is not helper]
+        spots = [(main.x, main.y, main.theta or 0.0), *self._spots(view, layout, len(others))]
 
         def cost(share: Mapping[str, int]) -> float:
-            return sum(
-                math.hypot(r.x - spots[share[r.id]][0], r.y - spots[share[r.id]][1]) for r in rest
-            )
+            total = 0.0
+            for r in others:
+                x, y, _ = spots[share[r.id]]
+                total += math.hypot(x - r.x, y - r.y)
+            return total
 
-        held = {r.id: self.spots_of.get(r.id, -1) for r in rest}
-        valid = all(0 <= k < len(spots) for k in held.values()) and len(set(held.values())) == len(
-            held
-        )
-        fresh = _nearest_share(rest, spots)
+        held = {r.id: self.spots_of.get(r.id, -1) for r in others}
+        valid = all(0 <= k < len(spots) for k in held.values())
+        valid = valid and len(set(held.values())) == len(held)
+        fresh = _nearest_share(others, spots)
         share = held if valid and cost(held) <= cost(fresh) + ROLE_SWITCH_M else fresh
         self.spots_of = dict(share)
-        for r in rest:
-            x, y, theta = spots[share[r.id]]
-            cmd = self._clear_of_own_area(layout, r, GoToPose(x, y, theta))
-            out[r.id] = cmd
+        for r in others:
+            k = share[r.id]
+            cmd = main if k == 0 else GoToPose(*spots[k])
+            out[r.id] = self._clear_of_own_area(layout, r, cmd)
 
     def _spots(
         self, view: TeamView, layout: _Layout, count: int
