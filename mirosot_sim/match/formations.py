@@ -66,9 +66,6 @@ FREE_BALL_NEAR_OTHERS = ((0.50, -0.40), (0.20, -0.70))  # outside the quarter an
 FREE_BALL_NEAR_KEEPER_Y = -0.25  # of the goal area's half width: own goal area, other quarter
 FREE_BALL_FAR_SUPPORT = (-0.20, 0.30)  # far team's own half, outside the quarter
 
-#: The restarts, as ``formation_problems`` names them.
-RESTARTS = ("kickoff", "free_ball", "goal_kick", "penalty_kick")
-
 Region = Callable[[FloatArray, FloatArray], "np.ndarray[tuple[int], np.dtype[np.bool_]]"]
 """Where computed spots may go: a mask over points (x array, y array), field frame."""
 
