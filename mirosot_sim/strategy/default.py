@@ -5,8 +5,8 @@ gives the hit point, direction of hit and hit speed).
 
 Roles each tick, from the play (not from robot numbers), in the team's own frame (own goal at -x):
 - keeper: at first the robot every restart puts in the goal area (the lowest number), held
-  until it is drawn upfield (beyond half the field's length from its goal centre) with another
-  robot KEEPER_TAKEOVER_M nearer the goal, which then keeps goal; on its goal line,
+  until it is drawn into the opponents' half with another robot KEEPER_TAKEOVER_M nearer the
+  own goal, which then keeps goal; on its goal line,
   following the ball's predicted crossing point, clearing the ball when it rests in the goal area;
 - attacker: of the field robots, the one that reaches the ball first by the planner's travel
   time to the intercept point, with hysteresis so the choice does not flicker; it shoots, passes,
@@ -96,8 +96,8 @@ WAIT_BESIDE_AREA = 2.0
 #: Where the supporter waits for a pass (m, team frame) and how far from the attacker it keeps.
 SUPPORT_X_M = 0.30
 SUPPORT_Y_M = 0.25
-#: A keeper drawn beyond half the field's length from its goal centre hands over to a robot
-#: this much nearer the goal (m).
+#: A keeper drawn into the opponents' half hands over to a robot this much nearer the own goal
+#: centre (m).
 KEEPER_TAKEOVER_M = 0.30
 #: The field robots beyond attacker and supporter swap spots only when that shortens their
 #: ways to them by this much in all (m): no flicker between near-equal shares.
@@ -335,10 +335,10 @@ class DefaultStrategy:
 
     def _choose_keeper(self, view: TeamView) -> RobotView:
         """The keeper: at first the team's lowest number (each restart puts it in its goal
-        area), held until it is beyond half the field's length from its goal centre and another
-        robot is KEEPER_TAKEOVER_M nearer the goal. After a restart the view shows where the
-        robots were before the placement (for the camera's latency; at half time at the other
-        end), so the keeper is held until it shows them."""
+        area), held until it is in the opponents' half and another robot is KEEPER_TAKEOVER_M
+        nearer the own goal centre. After a restart the view shows where the robots were before
+        the placement (for the camera's latency; at half time at the other end), so the keeper
+        is held until it shows them."""
         own = view.own
         gx = -view.field.half_length
         keeper = own[0]
@@ -352,8 +352,8 @@ class DefaultStrategy:
             self._keeper_held -= 1
             return keeper
         self._keeper_held = 0
-        away = math.hypot(keeper.x - gx, keeper.y)
-        if away > view.field.half_length:
+        if keeper.x > 0.0:
+            away = math.hypot(keeper.x - gx, keeper.y)
             nearest = min(own, key=lambda r: math.hypot(r.x - gx, r.y))
             if math.hypot(nearest.x - gx, nearest.y) < away - KEEPER_TAKEOVER_M:
                 keeper = nearest
