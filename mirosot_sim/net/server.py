@@ -142,7 +142,11 @@ class Server:
         self._last_heard = dict.fromkeys(options.remote, now)
         self._frame = b""
         self._writer = FrameWriter(
-            session.robot_ids, self.colours, config.field, config.ball.diameter_m / 2.0
+            session.robot_ids,
+            self.colours,
+            config.field,
+            config.ball.diameter_m / 2.0,
+            source=session.match.scenario.source,
         )
         # (yellowteam, number) -> (team, robot id) of every robot of a remote team
         self._remote_robots = {

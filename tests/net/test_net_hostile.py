@@ -4,8 +4,9 @@
   datagram malformed (the bytes of another message are never taken for ours); a placement
   without a colour on the wire is blue (proto3 leaves out the enum's 0, as VSSReferee's own
   messages do), one of no team is malformed; the other port's message is counted as
-  ``wrong_port``. The cases are generated from the protocol's tables (:mod:`wire`, written without the server's files):
-  every message filled in, every single field alone, an unknown field at every depth.
+  ``wrong_port``. The cases are generated from the protocol's tables (:mod:`wire`, written
+  without the server's files): every message filled in, every single field alone, an unknown
+  field at every depth.
 - A replacement (``Packet.replace``, honoured where the referee runs no restarts) is refused
   and counted as ``outside_world`` when a robot or the ball would stand outside the walls or the
   ball would move faster than a robot can hit it; inside, it is applied.
