@@ -119,8 +119,13 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     known = data.get("digests", {}).get(key)
     changed = sorted(n for n, d in now.items() if known is not None and known.get(n) != d)
+    old_rows = data.get("trajectory", [])
     drift = max(
-        (abs(a - b) for old, new in zip(data.get("trajectory", []), rows) for a, b in zip(old, new)),
+        (
+            abs(a - b)
+            for old, new in zip(old_rows, rows, strict=True)
+            for a, b in zip(old, new, strict=True)
+        ),
         default=0.0,
     )
     out = {

@@ -24,4 +24,3 @@ def test_the_early_trajectory_within_its_tolerance() -> None:
     assert len(rows) == len(recorded) == len(golden.TRAJECTORY[1])
     for got, want in zip(rows, recorded, strict=True):
         assert got == pytest.approx(want, abs=golden.TRAJECTORY_TOLERANCE_M)
-
