@@ -1,4 +1,4 @@
-"""The regression oracle: check (or ``--write``) the golden digests of mirosot_sim/match/golden.py."""
+"""The regression oracle: check (or ``--write``) the digests of mirosot_sim/match/golden.py."""
 
 import sys
 
