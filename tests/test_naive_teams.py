@@ -92,7 +92,8 @@ def _penalty_kick_scores(seed: int) -> bool:
     within 1.5 s."""
     match = Match(load_scenario(SCENARIOS["strikers"]), seed=seed, duration_s=10.0)
     match.step()
-    match._apply_placement(match.referee.formations.penalty_kick("home", match.referee.home_side))
+    kick = match.referee.formations.penalty_kick("home", match.referee.home_side)
+    match.place(kick.robots, kick.ball)
     if seed == 0:
         first = match.view("home")
         taker = max(first.own, key=lambda r: r.x)

@@ -1,11 +1,11 @@
 """Where a tick's wall time goes: each stage of ``Match.tick`` timed (microseconds per tick).
 
-Used by ``bench match --stages`` and ``bench env --stages``. Each stage is a method of one of the
-match's parts (the camera, the estimator, the world, the referee, the pilots, the match itself),
-wrapped on that *instance* in a ``perf_counter`` timer, so nothing outside the one match is
-touched; a timer costs about 0.2 us a call, the figures include it. ``Match.reset`` builds new
-parts: :class:`StageTimers` installs its timers on a match's parts again with :meth:`install`.
-Wall time on purpose: this is a benchmark, not part of a match.
+Used by ``bench match --stages`` and ``bench env --stages``. :class:`StageTimers` is a stage
+observer of the match (``Match.add_observer``; :data:`~mirosot_sim.match.loop.STAGES`): the match
+tells it when each stage begins, and the time until the next one is that stage's. Nothing of
+the match is patched; the observer stays with the match across ``Match.reset``. A mark costs
+about 0.2 us; the figures include it. Wall time on purpose: this is a benchmark, not part of a
+match. :meth:`StageTimers.timed` times one method of any object (the env's ``Match.step``).
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from mirosot_sim.match.loop import Match
+    from mirosot_sim.match.loop import Match, MatchResult
+    from mirosot_sim.physics.snapshot import Snapshot
 
 #: The stages that model the world the teams play in, whoever plays: the physics, the truth read
 #: out of it, the camera, the estimator and the referee (the parts an env with vision, physics
@@ -28,6 +29,8 @@ class StageTimers:
 
     def __init__(self) -> None:
         self.spent: dict[str, float] = {}
+        self._stage: str | None = None  # the stage under way, since ``_t0`` (perf_counter s)
+        self._t0 = 0.0
 
     def timed(self, owner: Any, name: str, stage: str) -> None:
         """Time ``owner.name`` (a bound method, wrapped on the instance) as ``stage``; once: a
@@ -49,17 +52,25 @@ class StageTimers:
         setattr(owner, name, wrapper)
 
     def install(self, match: Match) -> None:
-        """Time every stage of ``match``'s tick; call it again after a ``reset`` (new parts)."""
-        self.timed(match.camera, "observe", "camera")
-        self.timed(match.estimator, "update", "estimator")
-        self.timed(match, "_decide", "decision")
-        for pilot in match.pilots.values():
-            self.timed(pilot, "drive", "pilots")
-        self.timed(match.world, "set_wheel_target_lists", "drive")
-        self.timed(match.world, "step_tick", "physics")
-        self.timed(match.world, "snapshot", "snapshot")
-        self.timed(match.referee, "observe", "referee")
-        self.timed(match, "_observe", "observers")
+        """Time every stage of ``match``'s tick from its next tick (again: nothing more)."""
+        match.add_observer(self)
+
+    # --- the stage observer -------------------------------------------------------------------
+    def on_stage(self, match: Match, stage: str) -> None:
+        now = time.perf_counter()
+        if self._stage is not None:
+            self.spent[self._stage] = self.spent.get(self._stage, 0.0) + now - self._t0
+        self._stage = None if stage == "end" else stage
+        self._t0 = now
+
+    def on_start(self, match: Match) -> None:
+        self._stage = None
+
+    def on_tick(self, match: Match, snapshot: Snapshot) -> None:
+        pass
+
+    def on_end(self, match: Match, result: MatchResult) -> None:
+        pass
 
     def per_tick(self, wall_s: float, ticks: int) -> dict[str, float]:
         """Microseconds per tick of each stage, largest first, then ``other`` (the loop itself

@@ -56,6 +56,7 @@ from mirosot_sim.match.scenario import Scenario, StartState, TeamSpec
 from mirosot_sim.match.script import Hit, ScriptCommand
 from mirosot_sim.strategy.actions import RUN_IN_M
 from mirosot_sim.strategy.commands import PlanTo
+from mirosot_sim.teams import team_of
 
 ROBOT = "home1"
 #: Floors of the issue (vision on, default config): shares of strikes.
@@ -209,7 +210,7 @@ class _ContactWatch:
         world, goal = self.world, 0
         for _ in range(world.substeps):
             before = world.snapshot() if self.touch is None else None
-            side = world._advance(1)
+            side = world.step()
             goal = goal or side
             if self.touch is None and world.last_touch == ROBOT:
                 self.touch, self.touch_t_s = before, world.time_s
@@ -223,17 +224,19 @@ def run_strike(situation: Situation, config: Config, timeout_s: float = 5.0) -> 
     wall0 = time.perf_counter()
     match = Match(scenario_for(situation, config, timeout_s))
     watch = _ContactWatch(match)
-    pilot, striker = match.pilots[ROBOT], match._strikers[ROBOT]
+    pilot, striker = match.pilots[ROBOT], match.teams[team_of(ROBOT)].strikers[ROBOT]
     out = Strike()
     planned = math.nan
     est_heading = math.nan
     while not match.done and watch.left is None:
         touched = watch.touch is not None
-        est_heading = match._poses[0][2]  # what the pilot steers by this tick
+        est_heading = float(match.estimate.robot_pose[0, 2])  # what the pilot steers by now
         match.step()
         cmd = pilot.command
         if math.isnan(planned) and striker.striking and isinstance(cmd, PlanTo) and not touched:
-            planned = _planned_contact(match.world.time_s, pilot, cmd, match._poses[0])
+            planned = _planned_contact(
+                match.world.time_s, pilot, cmd, match.estimate.robot_pose[0].tolist()
+            )
             out.hit_speed_mps = cmd.speed_mps
         if not touched and watch.touch is not None:  # the command of the touch's tick
             out.brushed = not striker.striking
@@ -247,7 +250,7 @@ def run_strike(situation: Situation, config: Config, timeout_s: float = 5.0) -> 
 def _planned_contact(t_s: float, pilot: Pilot, cmd: PlanTo, pose: Sequence[float]) -> float:
     """When the strike's first tick says the robot's centre will reach the contact point (s):
     its plan to the run-in point and the run-in at the hit speed, or the run-in from here."""
-    if pilot.plan is not None and not pilot._run_in:
+    if pilot.plan is not None and not pilot.on_run_in:
         return pilot.plan_t0 + pilot.plan.duration + RUN_IN_M / cmd.speed_mps
     gap = math.hypot(cmd.x - pose[0], cmd.y - pose[1])
     return t_s + gap / cmd.speed_mps

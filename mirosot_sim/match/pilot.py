@@ -210,6 +210,11 @@ class Pilot:
         self._strike_at: tuple[float, float] | None = None  # the strike's contact point
         self._direct = False  # ... planned straight to, without a run-in (no room for one)
 
+    @property
+    def on_run_in(self) -> bool:
+        """Whether the robot is on a strike's final approach, straight along the line of the hit."""
+        return self._run_in
+
     def overlay(self) -> PathOverlay | None:
         """The plan being followed, for observers to draw (None when not following one)."""
         plan = self.plan

@@ -80,7 +80,6 @@ class _Transition:
     team: str | None  # the team taking the restart (None: free ball)
     ticks_left: int
     placements: dict[str, dict[str, tuple[float, float, float]]] = field(default_factory=dict)
-    saved: dict[str, Command] = field(default_factory=dict)  # overrides the holds replaced
 
 
 class Server:
@@ -381,11 +380,8 @@ class Server:
 
     def _begin_transition(self, kind: str, team: str | None) -> None:
         self._end_transition(apply=False)  # a restart during a transition supersedes it
-        overrides = self.session.overrides
-        saved = {rid: overrides[rid] for rid in self.session.robot_ids if rid in overrides}
-        for rid in self.session.robot_ids:
-            overrides[rid] = HOLD
-        self._transition = _Transition(kind, team, self._transition_ticks, saved=saved)
+        self.session.hold(self.session.robot_ids)
+        self._transition = _Transition(kind, team, self._transition_ticks)
         self._pending.clear()
 
     def _transition_tick(self) -> None:
@@ -404,13 +400,7 @@ class Server:
         if t is None:
             return
         self._transition = None
-        overrides = self.session.overrides
-        for rid in self.session.robot_ids:
-            if overrides.get(rid) is HOLD:
-                if rid in t.saved:
-                    overrides[rid] = t.saved[rid]
-                else:
-                    del overrides[rid]
+        self.session.release()
         if apply:
             for team in self.options.remote:
                 self._team_placement(t, team)

@@ -46,11 +46,6 @@ class MatchSession:
 
     # --- the match's state ------------------------------------------------------------------
     @property
-    def overrides(self) -> dict[str, Command]:
-        """Field-frame commands that override every team's (the script's mechanism)."""
-        return self.match.overrides
-
-    @property
     def snapshot(self) -> Snapshot:
         return self.match.snapshot
 
@@ -110,15 +105,16 @@ class MatchSession:
         ball: tuple[float, float, float, float] | None,
     ) -> None:
         """Put robots (at rest) and the ball (with its velocity) where a team said."""
-        world = self.match.world
-        for rid, (x, y, theta) in robots.items():
-            world.place_robot(rid, x, y, theta)
-        if ball is not None:
-            world.place_ball(*ball)
-        self.match.estimator.reset()  # a placement is no motion: re-initialise every filter
-        for rid in robots:
-            self.match.pilots[rid].reset()
+        self.match.place(robots, ball)
+
+    def hold(self, robot_ids: Iterable[str]) -> None:
+        """These robots stand, whatever they are commanded, until :meth:`release`."""
+        self.match.hold(robot_ids)
+
+    def release(self) -> None:
+        """Every held robot follows its commands again."""
+        self.match.release()
 
     def record(self, event: Event) -> None:
         """Add an event of the network's (placement, replacement) to the match's record."""
-        self.match.events.append(event)
+        self.match.add_event(event)

@@ -264,9 +264,9 @@ class World:
         self.last_touch = None
 
     # --- stepping --------------------------------------------------------------------------------
-    def step(self) -> None:
-        """One physics substep of ``dt``."""
-        self._advance(1)
+    def step(self) -> int:
+        """One physics substep of ``dt``: the goal side (+1/-1) the ball entered, else 0."""
+        return self._advance(1)
 
     def step_tick(self) -> int:
         """One camera tick (``substeps`` steps): the goal side (+1/-1) entered first, else 0.

@@ -6,7 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import fields
 
-from mirosot_sim.match import loop
+from mirosot_sim.match import views
 from mirosot_sim.match.loop import Match
 from mirosot_sim.strategy.base import TeamView
 from mirosot_sim.strategy.commands import Command, HitBall
@@ -48,9 +48,9 @@ def test_the_rows_of_one_frame_are_those_of_both_built_at_once() -> None:
     match = Match(STRIKE, seed=5)
     for _ in range(30):
         match.step()
-    both = match._build_rows(("home", "away"))
+    both = match.views.build_rows(("home", "away"))
     for frame in ("home", "away"):
-        alone = match._build_rows((frame,))
+        alone = match.views.build_rows((frame,))
         one, two = alone[frame], both[frame]
         assert list(alone) == [frame] and (one.home, one.away) == (two.home, two.away)
         assert one.ball_position.tolist() == two.ball_position.tolist()
@@ -67,7 +67,7 @@ def test_a_view_is_the_team_view_its_constructor_makes() -> None:
     match = Match(STRIKE, seed=5)
     for _ in range(10):
         match.step()
-    assert loop._team_view is loop._new_team_view  # the fast one: TeamView's fields unchanged
+    assert views.team_view is views.new_team_view  # the fast one: TeamView's fields unchanged
     for team in ("home", "away"):
         view = match.view(team)
         made = TeamView(*(getattr(view, f.name) for f in fields(TeamView)))
