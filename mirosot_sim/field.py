@@ -12,8 +12,10 @@ polygon). The physics world builds its walls from the same polygon.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +23,8 @@ import numpy.typing as npt
 from mirosot_sim.config.schema import FieldConfig
 
 FloatArray = npt.NDArray[np.float64]
+SourceT = TypeVar("SourceT")
+DerivedT = TypeVar("DerivedT")
 
 
 @dataclass(frozen=True)
@@ -198,6 +202,16 @@ class Field:
             x_at = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
         hits = crosses & (px < x_at)
         return np.asarray(hits.sum(axis=1) % 2 == 1)
+
+    def derived(self, name: str, source: SourceT, make: Callable[[SourceT], DerivedT]) -> DerivedT:
+        """``make(source)``, worked out once per field object and ``source`` (by identity) and
+        kept on the field: what the strategies derive from a match's config, per match (a
+        match makes its own Field), so that two matches played by turns keep their own."""
+        known = self.__dict__.get(name)
+        if known is None or known[0] is not source:
+            known = self.__dict__[name] = (source, make(source))
+        value: DerivedT = known[1]
+        return value
 
 
 def robot_footprint(x: float, y: float, theta: float, size: float) -> FloatArray:

@@ -85,14 +85,16 @@ class _HitConstants(NamedTuple):
     ball_radius: float  # m
 
 
-_constants_cache: tuple[Config, _HitConstants] | None = None
+def _constants(config: Config, field: Field | None = None) -> _HitConstants:
+    """The hit constants of ``config``: worked out once per match when ``field`` (the match's
+    own, as a view has it) is given, kept on it (:meth:`Field.derived`), else anew."""
+    if field is None:
+        return _hit_constants(config)
+    return field.derived("hit_constants", config, _hit_constants)
 
 
-def _constants(config: Config) -> _HitConstants:
-    """The hit constants of ``config``, built once per config."""
-    global _constants_cache
-    if _constants_cache is not None and _constants_cache[0] is config:
-        return _constants_cache[1]
+def _hit_constants(config: Config) -> _HitConstants:
+    """The hit constants of ``config``, worked out."""
     m_r, m_b = config.robot.mass_kg, config.ball.mass_kg
     restitution_1 = 1.0 + config.ball.robot_restitution
     size = config.robot.size_m
@@ -113,7 +115,6 @@ def _constants(config: Config) -> _HitConstants:
         decel=config.ball.rolling_friction * config.physics.gravity_mps2,
         ball_radius=config.ball.diameter_m / 2.0,
     )
-    _constants_cache = (config, consts)
     return consts
 
 
@@ -127,9 +128,10 @@ def ball_speed_after_hit(robot_speed: float, config: Config) -> float:
     return robot_speed * (1.0 + e) * m_r / (m_r + m_b)
 
 
-def hit_speed_for(ball_speed: float, config: Config) -> float:
-    """Robot speed vs at contact that sends a resting ball off at ``ball_speed`` (clamped)."""
-    k = _constants(config)
+def hit_speed_for(ball_speed: float, config: Config, field: Field | None = None) -> float:
+    """Robot speed vs at contact that sends a resting ball off at ``ball_speed`` (clamped);
+    ``field``: the match's (its constants are worked out once per match)."""
+    k = _constants(config, field)
     vs = ball_speed / k.per_robot_speed
     return float(min(max(vs, MIN_HIT_SPEED_MPS), k.vmax))
 
@@ -164,7 +166,11 @@ STRIKE_ITERATIONS = 4
 
 
 def strike_for(
-    aim: float, ball_speed: float, ball_velocity: tuple[float, float], config: Config
+    aim: float,
+    ball_speed: float,
+    ball_velocity: tuple[float, float],
+    config: Config,
+    field: Field | None = None,
 ) -> tuple[float, float]:
     """The body's heading at contact (rad) and speed (m/s, clamped as :func:`hit_speed_for`)
     that send a ball moving at ``ball_velocity`` off along ``aim`` (rad) at ``ball_speed``:
@@ -173,13 +179,13 @@ def strike_for(
     minus what friction takes off the ball's sliding along the face."""
     ux, uy = ball_velocity
     if ux == 0.0 and uy == 0.0:
-        return aim, hit_speed_for(ball_speed, config)
-    h = _constants(config)
+        return aim, hit_speed_for(ball_speed, config, field)
+    h = _constants(config, field)
     wx, wy = ball_speed * math.cos(aim), ball_speed * math.sin(aim)
     k = h.per_robot_speed
     restitution_1, m_r, masses, mu = h.restitution_1, h.robot_mass, h.masses, h.friction
     fx, fy = 0.0, 0.0  # the friction impulse's share of the change (m/s)
-    normal, vs = aim, hit_speed_for(ball_speed, config)
+    normal, vs = aim, hit_speed_for(ball_speed, config, field)
     for _ in range(STRIKE_ITERATIONS):
         nx, ny = wx - ux - fx, wy - uy - fy  # what the normal impulse must give
         dv_n = math.hypot(nx, ny)
@@ -202,9 +208,9 @@ def strike_for(
     return normal, float(min(max(vs, MIN_HIT_SPEED_MPS), h.vmax))
 
 
-def contact_offset(config: Config) -> float:
+def contact_offset(config: Config, field: Field | None = None) -> float:
     """Distance (m) from the ball's centre to the robot's centre at contact, head on."""
-    return _constants(config).contact
+    return _constants(config, field).contact
 
 
 def hit_command(
@@ -229,8 +235,8 @@ def hit_command(
     that detour are kept where a robot can stand (``Field.nearest_clear_point``).
     """
     wanted = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
-    theta2, vs = strike_for(wanted, ball_speed, ball_velocity, config)
-    k = _constants(config)
+    theta2, vs = strike_for(wanted, ball_speed, ball_velocity, config, field)
+    k = _constants(config, field)
     d, size = k.contact, k.size
     if field is not None:
         theta2 = reachable_direction(ball, theta2, d, size, field)
@@ -299,20 +305,12 @@ def back_line_reach(
     return high if high >= low else 0.0
 
 
-_wall_bounds_cache: tuple[Field, float, tuple[float, float, float]] | None = None
-
-
 def _wall_bounds(field: Field, margin: float) -> tuple[float, float, float]:
-    """``back_line_reach``'s half length, half width and corner cut moved in by ``margin``,
-    worked out once per field and margin (a match asks for one)."""
-    global _wall_bounds_cache
-    known = _wall_bounds_cache
-    if known is None or known[0] is not field or known[1] != margin:
-        hl, hw = field.half_length - margin, field.half_width - margin
-        cut = field.half_length + field.half_width - field.config.corner_leg_m
-        cut -= margin * math.sqrt(2.0)
-        known = _wall_bounds_cache = (field, margin, (hl, hw, cut))
-    return known[2]
+    """``back_line_reach``'s half length, half width and corner cut moved in by ``margin``."""
+    hl, hw = field.half_length - margin, field.half_width - margin
+    cut = field.half_length + field.half_width - field.config.corner_leg_m
+    cut -= margin * math.sqrt(2.0)
+    return hl, hw, cut
 
 
 #: Room (m) beyond a robot's half diagonal that a detour point keeps from the walls.
@@ -413,7 +411,7 @@ def predict_ball(view: TeamView, tau: float) -> tuple[float, float]:
     speed = math.hypot(vx, vy)
     if speed < BALL_AT_REST_MPS:  # estimation noise on a resting ball is no motion
         return x, y
-    k = _constants(view.config)
+    k = _constants(view.config, view.field)
     decel = k.decel
     t = min(tau, speed / decel) if decel > 0 else tau
     travel = (speed * t - 0.5 * decel * t * t) / speed
@@ -518,7 +516,7 @@ def ball_velocity_at(view: TeamView, point: tuple[float, float]) -> tuple[float,
     speed = math.hypot(vx, vy)
     if speed < BALL_AT_REST_MPS:
         return 0.0, 0.0
-    decel = _constants(view.config).decel
+    decel = _constants(view.config, view.field).decel
     travel = math.hypot(point[0] - x, point[1] - y)
     left = math.sqrt(max(speed * speed - 2.0 * decel * travel, 0.0))
     return vx * left / speed, vy * left / speed
@@ -621,8 +619,8 @@ class Striker:
             self._age += 1
             return x, y
         if self.striking:
-            vs = hit_speed_for(ball_speed, view.config)
-            d = contact_offset(view.config)
+            vs = hit_speed_for(ball_speed, view.config, view.field)
+            d = contact_offset(view.config, view.field)
             tau = 0.0
             for _ in range(INTERCEPT_ITERATIONS):
                 px, py = predict_ball(view, tau)

@@ -256,7 +256,7 @@ class DefaultStrategy:
         aim = (bx + dx / d, by + dy / d)
         distance = math.hypot(bx - robot.x, by - robot.y)
         behind = (bx - robot.x) * dx + (by - robot.y) * dy >= UNSTICK_BEHIND_COS * distance * d
-        gap = distance - actions.contact_offset(view.config)
+        gap = distance - actions.contact_offset(view.config, view.field)
         # a field player's push must not carry it into its own goal area
         px, py = robot.x + UNSTICK_PROBE_M * dx / d, robot.y + UNSTICK_PROBE_M * dy / d
         into_area = px < layout.inside_x and abs(py) < layout.inside_y
@@ -528,7 +528,7 @@ def _ball_between(view: TeamView, robot: RobotView, dx: float, dy: float, d: flo
     apart): a strike through the ball (a penalty kick at a keeper come out), not a shove."""
     bx, by = view.ball.x - robot.x, view.ball.y - robot.y
     b = math.hypot(bx, by)
-    carried = b < actions.contact_offset(view.config) + BALL_CARRIED_M
+    carried = b < actions.contact_offset(view.config, view.field) + BALL_CARRIED_M
     return carried and b < d and bx * dx + by * dy > BALL_BETWEEN_COS * b * d
 
 

@@ -89,7 +89,7 @@ def earliest_arrival(view: TeamView, robot: RobotView) -> float:
         max(abs(ball.y) - f.half_width + margin, 0.0),
     )
     gap = math.hypot(ball.x - robot.x, ball.y - robot.y) - reach - outside
-    distance = max(gap - actions.contact_offset(cfg), 0.0) * (1.0 - ARC_SLACK)
+    distance = max(gap - actions.contact_offset(cfg, view.field), 0.0) * (1.0 - ARC_SLACK)
     vmax, a = cfg.planner.vmax_mps, cfg.planner.at_max_mps2
     v0 = min(max(robot.speed, 0.0), vmax)
     run_up = (vmax * vmax - v0 * v0) / (2.0 * a)  # distance to reach vmax
@@ -105,7 +105,7 @@ def intercept(
     tau = travel_time(robot, ball(tau)), started from ``tau_guess`` (the last answer)."""
     tau = tau_guess
     goal = (view.field.half_length, 0.0)
-    d = actions.contact_offset(view.config)
+    d = actions.contact_offset(view.config, view.field)
     iterations = 1 if tau_guess > 0.0 else actions.INTERCEPT_ITERATIONS
     for _ in range(iterations):
         point = actions.predict_ball(view, min(tau, actions.INTERCEPT_HORIZON_S))

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from mirosot_sim.config import Config, PlannerConfig
+from mirosot_sim.config import Config
 from mirosot_sim.planning import Limits, cubic_control_points, paper_sides
 from mirosot_sim.planning.bezier import arc_and_curvature, basis_matrices, sample_grid
 from mirosot_sim.planning.velocity import max_allowable_squares, pass_tables
@@ -33,22 +33,12 @@ SHORTFALL_PENALTY_S_PER_MPS = 1.0
 _, _D1_BASIS, _D2_BASIS = basis_matrices(3)  # control points -> dB/du, d²B/du² (Eq. 4)
 _GRID = sample_grid(UNIFORM_U, 3)
 
-_limits_cache: tuple[PlannerConfig, Limits] | None = None
-
-
-def _limits(planner: PlannerConfig) -> Limits:
-    """The planner's limits, built once per planner config (a match has one)."""
-    global _limits_cache
-    if _limits_cache is None or _limits_cache[0] is not planner:
-        _limits_cache = (planner, Limits.from_config(planner))
-    return _limits_cache[1]
-
 
 def travel_time(
     robot: RobotView, target: tuple[float, float, float], vs: float, config: Config
 ) -> float:
     """Seconds for ``robot`` to reach ``target`` (x, y, theta2) at ``vs`` along a `paper` plan."""
-    limits = _limits(config.planner)
+    limits = Limits.from_config(config.planner)
     v0 = min(max(robot.speed, 0.0), limits.vmax)
     p, s = (robot.x, robot.y), (target[0], target[1])
     if math.hypot(s[0] - p[0], s[1] - p[1]) < 1e-3:
