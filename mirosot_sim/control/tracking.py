@@ -35,7 +35,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from mirosot_sim.config.schema import ControlConfig
+from mirosot_sim.config.schema import Config, ControlConfig
 from mirosot_sim.geometry import TAU, wrap_angle
 
 PI = math.pi
@@ -81,6 +81,46 @@ def wheels_one(
 def limit_change(value: float, previous: float, max_change: float) -> float:
     """``value`` kept within ``max_change`` of ``previous`` (one tick's acceleration limit)."""
     return min(max(value, previous - max_change), previous + max_change)
+
+
+#: Below this speed (m/s) the lateral-acceleration cap on omega is not applied (turning on the
+#: spot needs no lateral force).
+MIN_SPEED_FOR_LATERAL_CAP_MPS = 0.2
+#: Share of the wheels' traction the controller may spend on yaw acceleration.
+YAW_TRACTION_SHARE = 0.6
+
+
+@dataclass(frozen=True, slots=True)
+class Traction:
+    """What the wheels' friction allows a robot in one camera tick: a change of forward speed
+    of ``dv_mps`` (a_tMax dt), a lateral acceleration |v omega| of ``ar_max_mps2``, a change of
+    turn rate of ``dw_rad_s`` (the wheels' differential traction, YAW_TRACTION_SHARE of
+    2 mu g / track, times dt)."""
+
+    dv_mps: float
+    ar_max_mps2: float
+    dw_rad_s: float
+
+    @classmethod
+    def of(cls, config: Config) -> Traction:
+        dt = 1.0 / config.physics.camera_rate_hz
+        mu_g = config.robot.ground_friction * config.physics.gravity_mps2
+        max_yaw_accel = YAW_TRACTION_SHARE * 2.0 * mu_g / config.robot.wheel_track_m
+        return cls(config.planner.at_max_mps2 * dt, config.planner.ar_max_mps2, max_yaw_accel * dt)
+
+
+def within_traction(
+    v: float, omega: float, last_v: float, last_omega: float, traction: Traction
+) -> tuple[float, float]:
+    """Body speeds (m/s, rad/s) shaped to what the wheels' friction allows in one tick from
+    (``last_v``, ``last_omega``): tangential change within a_tMax, lateral acceleration
+    |v omega| within a_rMax, yaw acceleration within the wheels' differential traction. The
+    tracking corrections otherwise ask for more than mu*g on a tight turn and the robot skids
+    off its path (the pilot's tracking and the envs' ``velocity`` actions alike)."""
+    v = limit_change(v, last_v, traction.dv_mps)
+    cap = traction.ar_max_mps2 / max(abs(v), MIN_SPEED_FOR_LATERAL_CAP_MPS)
+    omega = min(max(omega, -cap), cap)
+    return v, limit_change(omega, last_omega, traction.dw_rad_s)
 
 
 @dataclass(frozen=True, slots=True)

@@ -29,9 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from mirosot_sim.config import Config
-from mirosot_sim.control.tracking import wheels_one
-from mirosot_sim.field import Field
-from mirosot_sim.match.pilot import Pilot, PilotStats
+from mirosot_sim.control.tracking import Traction, wheels_one, within_traction
 from mirosot_sim.records import record_maker
 from mirosot_sim.strategy.commands import Command, PlanTo, WheelSpeeds
 
@@ -54,23 +52,26 @@ _FLOATS = (np.dtype(np.float32), np.dtype(np.float64))
 
 
 class VelocityShaper:
-    """One robot's body speeds shaped tick to tick by the pilot's own traction shaping
-    (:meth:`Pilot.within_traction`, the tracking controller's), then its wheel set-points."""
+    """One robot's body speeds shaped tick to tick by the tracking controller's traction
+    shaping (:func:`~mirosot_sim.control.tracking.within_traction`, as the pilot's), then its
+    wheel set-points."""
 
     def __init__(self, robot_id: str, config: Config) -> None:
-        self.pilot = Pilot(robot_id, config, PilotStats(), Field(config.field))
+        self.robot_id = robot_id
+        self.traction = Traction.of(config)
         self.track_m = config.robot.wheel_track_m
         self.max_wheel_mps = config.robot.max_wheel_speed_mps
+        self.last_v = self.last_omega = 0.0  # what the robot was last asked for (m/s, rad/s)
 
     def reset(self) -> None:
         """At rest (a reset or a referee's placement)."""
-        self.pilot.last_v = self.pilot.last_omega = 0.0
+        self.last_v = self.last_omega = 0.0
 
     def wheels(self, v_mps: float, omega_rad_s: float) -> WheelSpeeds:
-        pilot = self.pilot
-        v, omega = pilot.within_traction(v_mps, omega_rad_s)
-        left, right, v, omega = wheels_one(v, omega, self.track_m, self.max_wheel_mps)
-        pilot.last_v, pilot.last_omega = v, omega
+        v, omega = within_traction(v_mps, omega_rad_s, self.last_v, self.last_omega, self.traction)
+        left, right, self.last_v, self.last_omega = wheels_one(
+            v, omega, self.track_m, self.max_wheel_mps
+        )
         return WheelSpeeds(left, right)
 
 

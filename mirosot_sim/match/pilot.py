@@ -30,10 +30,11 @@ from dataclasses import dataclass, replace
 from mirosot_sim.config import Config
 from mirosot_sim.control.tracking import (
     PoseControl,
+    Traction,
     go_to_pose_one,
-    limit_change,
     track_one,
     wheels_one,
+    within_traction,
 )
 from mirosot_sim.field import Field
 from mirosot_sim.geometry import angle_diff
@@ -112,11 +113,6 @@ LOOKAHEAD_TICKS = 1.0
 POSE_DISTANCE_GAIN_1_S = 5.0
 #: Share of a hop's straight-line acceleration room that a plan's hit speed may use.
 REACHABLE_SHARE = 0.8
-#: Below this speed (m/s) the lateral-acceleration cap on omega is not applied (turning on the
-#: spot needs no lateral force).
-MIN_SPEED_FOR_LATERAL_CAP_MPS = 0.2
-#: Share of the wheels' traction the controller may spend on yaw acceleration.
-YAW_TRACTION_SHARE = 0.6
 #: A robot whose corner is on a wall and which faces into it backs off at this speed (m/s),
 #: for WALL_BACK_OFF_TICKS camera ticks;
 #: "on the wall": a step of WALL_STEP_M (m) forwards would bring its centre within its half
@@ -186,9 +182,7 @@ class Pilot:
         self.pose_dw = self.pose_control.max_angular_accel_rad_s2 * self.dt
         self.lookahead_s = LOOKAHEAD_TICKS * self.dt
         self._half_diagonal = config.robot.size_m * math.sqrt(2.0) / 2.0
-        # each wheel can change its speed by at most mu*g: the body's yaw by 2 mu g / track
-        mu_g = config.robot.ground_friction * config.physics.gravity_mps2
-        self.max_yaw_accel = YAW_TRACTION_SHARE * 2.0 * mu_g / config.robot.wheel_track_m
+        self.traction = Traction.of(config)
         self.command: Command = Hold()
         self.plan: Plan | AvoidedPlan | None = None  # what the robot follows
         self.avoided: AvoidedPlan | None = None  # the avoidance's answer, for re-checks
@@ -454,16 +448,9 @@ class Pilot:
         return self._track(pose, (ref.x, ref.y, ref.theta), ff.v, ff.omega)
 
     def within_traction(self, v: float, omega: float) -> tuple[float, float]:
-        """Shape a tracking command to what the wheels' friction allows in one tick: tangential
-        change within a_tMax, lateral acceleration |v omega| within a_rMax, yaw acceleration
-        within the wheels' differential traction. The tracking corrections otherwise ask for
-        more than mu*g on a tight turn and the robot skids off its path."""
-        dt = self.dt
-        v = limit_change(v, self.last_v, self.limits.at_max * dt)
-        cap = self.limits.ar_max / max(abs(v), MIN_SPEED_FOR_LATERAL_CAP_MPS)
-        omega = min(max(omega, -cap), cap)
-        omega = limit_change(omega, self.last_omega, self.max_yaw_accel * dt)
-        return v, omega
+        """A tracking command shaped to what the wheels' friction allows in one tick from what
+        the robot was last asked for (:func:`~mirosot_sim.control.tracking.within_traction`)."""
+        return within_traction(v, omega, self.last_v, self.last_omega, self.traction)
 
     def _needs_plan(
         self, t_s: float, pose: Sequence[float], cmd: PlanTo, scene: RobotScene, row: int
