@@ -36,7 +36,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from mirosot_sim.config.schema import Config, ControlConfig
-from mirosot_sim.geometry import TAU, wrap_angle
+from mirosot_sim.geometry import angle_diff, wrap_angle
 
 PI = math.pi
 HALF_PI = 0.5 * math.pi
@@ -167,9 +167,8 @@ def go_to_pose_one(
     gx, gy, g_theta = goal
     dx, dy = gx - x, gy - y
     rho = math.hypot(dx, dy)
-    # wrap_angle(a) inlined below as (a + PI) % TAU - PI: a call per angle costs more here
     if rho <= settings.position_tolerance_m:  # arrived: turn on the spot, then stop
-        heading_error = (g_theta - theta + PI) % TAU - PI
+        heading_error = angle_diff(g_theta, theta)
         if abs(heading_error) <= settings.heading_tolerance_rad:
             return 0.0, 0.0
         turn_cap = min(
@@ -179,14 +178,14 @@ def go_to_pose_one(
         return 0.0, min(max(settings.turn_gain_1_s * heading_error, -turn_cap), turn_cap)
 
     line_of_sight = math.atan2(dy, dx)
-    alpha = (line_of_sight - theta + PI) % TAU - PI
+    alpha = angle_diff(line_of_sight, theta)
     goal_heading = g_theta
     direction = 1.0
     if settings.allow_reverse and abs(alpha) > HALF_PI:  # target behind: back first
         direction = -1.0
-        alpha = (alpha + PI + PI) % TAU - PI
+        alpha = wrap_angle(alpha + PI)
         goal_heading = g_theta + PI
-    phi = (line_of_sight - goal_heading + PI) % TAU - PI
+    phi = angle_diff(line_of_sight, goal_heading)
 
     # v / rho, never negative: a target still behind a robot that may not reverse is first
     # turned towards (the Lyapunov decrease holds with any v >= 0 in the cancelling term)

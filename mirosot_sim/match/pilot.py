@@ -32,6 +32,7 @@ from mirosot_sim.control.tracking import (
     PoseControl,
     Traction,
     go_to_pose_one,
+    limit_change,
     track_one,
     wheels_one,
     within_traction,
@@ -315,11 +316,8 @@ class Pilot:
             turn = self.pose_control.turn_gain_1_s * angle_diff(theta, pose[2])
             cap = self.pose_control.max_omega_rad_s
             omega = min(max(turn, -cap), cap)
-        # limit_change, inlined: the pose controller runs for most robots on most ticks
-        last, dv = self.last_v, self.pose_dv
-        v = min(max(v, last - dv), last + dv)
-        last, dw = self.last_omega, self.pose_dw
-        omega = min(max(omega, last - dw), last + dw)
+        v = limit_change(v, self.last_v, self.pose_dv)
+        omega = limit_change(omega, self.last_omega, self.pose_dw)
         return self._wheels(v, omega)
 
     def _into_wall(self, pose: Sequence[float]) -> bool:

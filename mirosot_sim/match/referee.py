@@ -267,10 +267,7 @@ class Referee:
             self._is_home = [team_of(rid) == HOME for rid in ids]
         home_own = away_own = home_opp = away_opp = 0
         home_side = self.home_side
-        near = self._area_front_x - self._robot_reach  # robot_area's first test, inlined
         for is_home, (x, y, theta) in zip(self._is_home, snapshot.robot_pose.tolist(), strict=True):
-            if -near <= x <= near:
-                continue  # the usual case: well in front of both goal areas
             side = self.robot_area(x, y, theta)
             if side == 0:
                 continue

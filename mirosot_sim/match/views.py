@@ -10,7 +10,6 @@ makes what the constructor makes (:data:`team_view`; tests/match/test_lazy_views
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import fields
 from typing import NamedTuple
@@ -19,7 +18,7 @@ import numpy as np
 
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
-from mirosot_sim.geometry import TAU
+from mirosot_sim.geometry import mirrored_robot
 from mirosot_sim.physics.snapshot import FloatArray
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.teams import AWAY, HOME, team_of
@@ -79,7 +78,7 @@ class ViewBuilder:
         """The rows of ``frames``, in one pass over the estimate's robots."""
         est = self.estimate
         assert est is not None, "see() an estimate first"
-        new, pi, tau = tuple.__new__, math.pi, TAU  # RobotView(...) without its Python __new__
+        new = tuple.__new__  # RobotView(...) without its Python __new__
         in_home, in_away = HOME in frames, AWAY in frames
         home_h: list[RobotView] = []  # home robots in the home frame, ...
         away_h: list[RobotView] = []
@@ -92,9 +91,9 @@ class ViewBuilder:
                 (home_h if is_home else away_h).append(
                     new(RobotView, (rid, x, y, theta, vx, vy, omega))
                 )
-            if in_away:  # geometry.mirrored_robot, inlined (the heading: wrap_angle(theta + pi))
+            if in_away:
                 (home_a if is_home else away_a).append(
-                    new(RobotView, (rid, -x, -y, (theta + pi + pi) % tau - pi, -vx, -vy, omega))
+                    new(RobotView, mirrored_robot(rid, x, y, theta, vx, vy, omega))
                 )
         position, velocity = est.ball_position, est.ball_velocity  # read-only as a rule
         if position.flags.writeable or velocity.flags.writeable:

@@ -183,23 +183,11 @@ class _Fig5:
 
     def solve(self) -> tuple[float, float, int, bool]:
         """d1, d2, the sweeps and steps taken, and whether the end radii were reached."""
-        h1, h2, sigma, rp, rs, eps, free_side, tol1, tol2 = (
-            self.h1, self.h2, self.sigma, self.rp, self.rs, self.eps, self.free_side, self.tol1,
-            self.tol2,
-        )  # fmt: skip
-        free1, free2 = rp <= 0.0, rs <= 0.0
-        d1 = d2 = max(free_side, rp, rs)
+        d1 = d2 = max(self.free_side, self.rp, self.rs)
         for iterations in range(1, MAX_SWEEPS + 1):  # Fig. 5
-            # update1, update2 and converged, inlined: the sweeps run for every plan and every
-            # travel-time estimate, and the calls cost more than their arithmetic
-            num = h1 - d2 * sigma
-            d1 = free_side if free1 or abs(num) <= eps else math.sqrt(2.0 * rp * abs(num) / 3.0)
-            num = h2 - d1 * sigma
-            d2 = free_side if free2 or abs(num) <= eps else math.sqrt(2.0 * rs * abs(num) / 3.0)
-            n1, n2 = abs(h1 - d2 * sigma), abs(h2 - d1 * sigma)
-            if (free1 or n1 <= eps or abs(1.5 * d1 * d1 - rp * n1) <= tol1 * n1) and (
-                free2 or n2 <= eps or abs(1.5 * d2 * d2 - rs * n2) <= tol2 * n2
-            ):
+            d1 = self.update1(d2)
+            d2 = self.update2(d1)
+            if self.converged(d1, d2):
                 return d1, d2, iterations, True
         d1, d2, extra, done = _newton(self.update1, self.update2, d1, d2, self.converged)
         return d1, d2, MAX_SWEEPS + extra, done

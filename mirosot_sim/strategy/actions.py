@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
-from mirosot_sim.geometry import TAU
+from mirosot_sim.geometry import angle_diff
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import GoToPose, HitBall, PlanTo
 
@@ -183,7 +183,6 @@ def strike_for(
     h = _constants(config, field)
     wx, wy = ball_speed * math.cos(aim), ball_speed * math.sin(aim)
     k = h.per_robot_speed
-    restitution_1, m_r, masses, mu = h.restitution_1, h.robot_mass, h.masses, h.friction
     fx, fy = 0.0, 0.0  # the friction impulse's share of the change (m/s)
     normal, vs = aim, hit_speed_for(ball_speed, config, field)
     for _ in range(STRIKE_ITERATIONS):
@@ -193,16 +192,8 @@ def strike_for(
             break
         normal = math.atan2(ny, nx)
         vs = dv_n / k + (ux * nx + uy * ny) / dv_n
-        # ball_velocity_after_hit(normal, vs, ball_velocity, config), inlined
+        ox, oy = ball_velocity_after_hit(normal, vs, ball_velocity, config)
         c, s = math.cos(normal), math.sin(normal)
-        closing = vs - (ux * c + uy * s)
-        if closing <= 0.0:
-            ox, oy = ux, uy
-        else:
-            dv = closing * restitution_1 * m_r / masses
-            slide = -ux * s + uy * c
-            dv_t = -math.copysign(min(abs(slide) * m_r / masses, mu * dv), slide)
-            ox, oy = ux + dv * c - dv_t * s, uy + dv * s + dv_t * c
         along = (ox - ux) * c + (oy - uy) * s
         fx, fy = ox - ux - along * c, oy - uy - along * s
     return normal, float(min(max(vs, MIN_HIT_SPEED_MPS), h.vmax))
@@ -458,22 +449,9 @@ def shot_aim(
         d = (hl - r.x) ** 2 + r.y * r.y
         if d < nearest:
             keeper_y, nearest = r.y, d
-    # line_is_clear(ball, aim, blockers, width) for each aim, inlined: the blockers' offsets
-    # from the ball are the same for all three, and with the aims ahead of the ball (dx > 0)
-    # a robot more than a width behind it is further than that from every line, in floats too
-    # (e_x = t dx - r_x >= -r_x > width), so it is left out
-    ax, ay = ball
     width = view.config.robot.size_m / 2.0 + ball_d / 2.0
-    width2 = width * width
     aim_x = hl + 0.02
-    dx = aim_x - ax
-    behind = -width if dx > 0.0 else -math.inf
-    offsets = [
-        (rx, r.y - ay)
-        for robots in (view.opponents, view.own)
-        for r in robots
-        if r.id != shooter and (rx := r.x - ax) >= behind
-    ]
+    blockers = [r for robots in (view.opponents, view.own) for r in robots if r.id != shooter]
 
     best, best_score, best_clear = (aim_x, -0.6 * gw), -math.inf, False
     for aim_y in (-0.6 * gw, 0.0, 0.6 * gw):  # a clear line first, then the widest gap to
@@ -482,16 +460,7 @@ def shot_aim(
             gap -= AIM_KEEP_M * min(abs(aim_y - last_y) / gw, 1.0)
         if 1.0 + gap <= best_score:
             continue  # it would not win even with a clear line: no need to look
-        dy = aim_y - ay
-        length2 = dx * dx + dy * dy
-        clear = True
-        for rx, ry in offsets:
-            t = 0.0 if length2 == 0 else (rx * dx + ry * dy) / length2
-            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-            ex, ey = t * dx - rx, t * dy - ry
-            if ex * ex + ey * ey < width2:
-                clear = False
-                break
+        clear = line_is_clear(ball, (aim_x, aim_y), blockers, width)
         score = (1.0 if clear else 0.0) + gap
         if score > best_score:
             best, best_score, best_clear = (aim_x, aim_y), score, clear
@@ -583,7 +552,7 @@ class Striker:
                 and type(last) is type(cmd)
                 and last.theta is not None
                 and math.hypot(cmd.x - last.x, cmd.y - last.y) < KEEP_M
-                and abs((theta - last.theta + math.pi) % TAU - math.pi) < KEEP_RAD  # angle_diff
+                and abs(angle_diff(theta, last.theta)) < KEEP_RAD
             ):
                 return last  # the same pose: estimation noise does not move it
             self._kept = cmd
