@@ -3,9 +3,8 @@
 An :class:`Estimate` is in the field frame (``frame == "home"``: the home team's view is the field
 frame) or in a team-relative frame. :meth:`Estimate.for_team` gives the away team the field rotated
 by pi about the centre (``geometry.mirrored_robot`` for each robot, :func:`mirrored_ball`): the
-match loop builds its away-frame views with the same mirror (``mirrored_robot``'s arithmetic
-inlined, :func:`mirrored_ball`), to the bit. Robot ids and their order never change, so
-``index("away1")`` is the same row in every view. Arrays are read-only: the same estimate is
+match's views of the away frame use the same two functions (:mod:`mirosot_sim.match.views`).
+Robot ids and their order never change, so ``index("away1")`` is the same row in every view. Arrays are read-only: the same estimate is
 handed to both teams.
 """
 
