@@ -17,7 +17,13 @@ across, the wheels' differential traction in yaw): the controller never asks for
 pose controller, the tracking controller, the shaping and the wheel limit run in plain floats
 (:mod:`mirosot_sim.control.tracking`): for a handful of robots numpy's per-call overhead would
 cost more than the arithmetic.
-Plan wall time is metered here for the match's metrics only: nothing in the simulation reads it.
+Each kind of command has its executor, with its own state: :class:`PoseExecutor` (``GoToPose``:
+backing off a wall), :class:`PlanFollower` (``PlanTo``: the plan, when it was made and for
+what), :class:`WaypointExecutor` (``FollowWaypoints``: the point it is on), :class:`StrikeExecutor`
+(``PlanTo.strike``: the contact point, the run-in); ``Hold`` and ``WheelSpeeds`` have none.
+All of them drive through the robot's :class:`Motion` (what it was last asked for, the start of
+the next tick's shaping). Plan wall time is metered here for the match's metrics only: nothing
+in the simulation reads it.
 """
 
 from __future__ import annotations
@@ -160,122 +166,27 @@ class PilotStats:
     tracking_samples: int = 0
 
 
-class Pilot:
-    """Executes one robot's commands."""
+class Motion:
+    """What one robot's wheels were last asked for, as body speeds (``last_v`` m/s,
+    ``last_omega`` rad/s): the start of the next tick's shaping; and the wheel set-points for
+    new body speeds within the wheel limit."""
 
-    def __init__(self, robot_id: str, config: Config, stats: PilotStats, field: Field) -> None:
-        self.robot_id = robot_id
-        self.config = config
-        self.field = field
-        self.stats = stats
-        self.limits = Limits.from_config(config.planner)
-        self.gains = config.control
-        self.pose_control = PoseControl(
-            max_speed_mps=config.planner.vmax_mps,
-            max_accel_mps2=config.planner.at_max_mps2,
-            distance_gain_1_s=POSE_DISTANCE_GAIN_1_S,
-        )
-        self.dt = 1.0 / config.physics.camera_rate_hz
+    def __init__(self, config: Config) -> None:
         self.track_m = config.robot.wheel_track_m
         self.max_wheel_mps = config.robot.max_wheel_speed_mps
-        # the pose controller's acceleration limits, per tick (m/s, rad/s)
-        self.pose_dv = self.pose_control.max_accel_mps2 * self.dt
-        self.pose_dw = self.pose_control.max_angular_accel_rad_s2 * self.dt
-        self.lookahead_s = LOOKAHEAD_TICKS * self.dt
-        self._half_diagonal = config.robot.size_m * math.sqrt(2.0) / 2.0
         self.traction = Traction.of(config)
-        self.command: Command = Hold()
-        self.plan: Plan | AvoidedPlan | None = None  # what the robot follows
-        self.avoided: AvoidedPlan | None = None  # the avoidance's answer, for re-checks
-        self._walls: Field | None = None  # the boundary it was checked against
-        self.avoidance = (
-            AvoidanceSettings.from_config(config) if config.planner.avoid_obstacles else None
-        )
-        self.plan_target: PlanTo | None = None
-        self.plan_t0 = 0.0
-        self.last_plan_tick = -(10**9)
-        self.tick = 0
-        self.waypoint = 0
         self.last_v = 0.0
         self.last_omega = 0.0
-        self._fresh = True
-        self._ref: ReferencePoint | None = None  # the reference now, when already sampled
-        self._run_in = False  # on a strike's final approach (``_strike``)
-        self._backing = 0  # ticks left backing off a wall (``_go_to``)
-        self._strike_at: tuple[float, float] | None = None  # the strike's contact point
-        self._direct = False  # ... planned straight to, without a run-in (no room for one)
+        self.fresh = True  # start the shaping from how the robot really moves
 
-    @property
-    def on_run_in(self) -> bool:
-        """Whether the robot is on a strike's final approach, straight along the line of the hit."""
-        return self._run_in
+    def start(self, pose: Sequence[float], velocity: Sequence[float]) -> None:
+        """After a placement or at the start: the shaping starts from the robot's motion."""
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        self.last_v = float(c * velocity[0] + s * velocity[1])
+        self.last_omega = float(velocity[2])
+        self.fresh = False
 
-    def overlay(self) -> PathOverlay | None:
-        """The plan being followed, for observers to draw (None when not following one)."""
-        plan = self.plan
-        if plan is None or not isinstance(self.command, PlanTo | FollowWaypoints):
-            return None
-        if isinstance(plan, AvoidedPlan) and plan.scheme != "none":
-            return PathOverlay(self.robot_id, plan.points, tuple(plan.polygons), plan.margins)
-        return PathOverlay(self.robot_id, plan.points, (plan.control_points,))
-
-    def reset(self) -> None:
-        """Forget plans (after the referee placed the robots)."""
-        self.plan = None
-        self.avoided = None
-        self.plan_target = None
-        self._fresh = True
-
-    def set_command(self, command: Command) -> None:
-        """The robot's new order. Another kind of order drops the plan; an order of the same
-        kind keeps it (the pilot re-plans when its target moves), with no field-by-field
-        comparison, except waypoints, which start from the first unless the order is equal."""
-        if command.__class__ is not self.command.__class__:
-            self.plan = self.avoided = None
-            if isinstance(command, FollowWaypoints):
-                self.waypoint = 0
-        elif isinstance(command, FollowWaypoints) and command != self.command:
-            self.waypoint = 0
-        self.command = command
-
-    # --- per tick ---------------------------------------------------------------------------
-    def drive(
-        self,
-        t_s: float,
-        pose: Sequence[float],
-        velocity: Sequence[float],
-        scene: RobotScene,
-        row: int,
-    ) -> tuple[float, float]:
-        """This tick's (left, right) wheel set-points (m/s) for the robot estimated at ``pose``
-        (x, y, theta) moving at ``velocity`` (vx, vy, omega), field frame. ``scene``: every robot
-        as estimated this tick, this one in row ``row``; the others are its obstacles, read only
-        when the pilot plans or re-checks a plan against them."""
-        self.tick += 1
-        if self._fresh:  # start the command shaping from how the robot really moves
-            c, s = math.cos(pose[2]), math.sin(pose[2])
-            self.last_v = float(c * velocity[0] + s * velocity[1])
-            self.last_omega = float(velocity[2])
-            self._fresh = False
-        cmd = self.command
-        if isinstance(cmd, Hold):
-            return self._stop()
-        if isinstance(cmd, WheelSpeeds):
-            left, right = cmd.left_mps, cmd.right_mps
-            self.last_v, self.last_omega = 0.5 * (left + right), (right - left) / self.track_m
-            return left, right
-        if isinstance(cmd, GoToPose):
-            return self._go_to(pose, cmd)
-        if isinstance(cmd, FollowWaypoints):
-            return self._waypoints(t_s, pose, velocity, cmd, scene, row)
-        assert isinstance(cmd, PlanTo)
-        if cmd.strike:
-            return self._strike(t_s, pose, velocity, cmd, scene, row)
-        self._run_in = False
-        self._strike_at = None
-        return self._follow(t_s, pose, velocity, cmd, scene, row)
-
-    def _wheels(self, v: float, omega: float) -> tuple[float, float]:
+    def wheels(self, v: float, omega: float) -> tuple[float, float]:
         """Wheel set-points for body speeds (m/s, rad/s) within the wheel limit; what the robot
         is then asked for is the start of next tick's shaping."""
         left, right, self.last_v, self.last_omega = wheels_one(
@@ -283,7 +194,12 @@ class Pilot:
         )
         return left, right
 
-    def _stop(self) -> tuple[float, float]:
+    def within_traction(self, v: float, omega: float) -> tuple[float, float]:
+        """A tracking command shaped to what the wheels' friction allows in one tick from what
+        the robot was last asked for (:func:`~mirosot_sim.control.tracking.within_traction`)."""
+        return within_traction(v, omega, self.last_v, self.last_omega, self.traction)
+
+    def stop(self) -> tuple[float, float]:
         """Brake within traction (rather than locking the wheels)."""
         if self.last_v == 0.0 and self.last_omega == 0.0:
             # at rest already (a held robot, most ticks): the shaping and the wheel limit would
@@ -291,40 +207,66 @@ class Pilot:
             self.last_v = self.last_omega = 0.0
             return 0.0, 0.0
         v, omega = self.within_traction(0.0, 0.0)
-        return self._wheels(v, omega)
+        return self.wheels(v, omega)
 
-    def _go_to(self, pose: Sequence[float], cmd: GoToPose) -> tuple[float, float]:
+    def set_wheels(self, left: float, right: float) -> tuple[float, float]:
+        """Wheel speeds given as they are (``WheelSpeeds``)."""
+        self.last_v, self.last_omega = 0.5 * (left + right), (right - left) / self.track_m
+        return left, right
+
+
+class PoseExecutor:
+    """``GoToPose``: the pose controller, within its acceleration limits; a robot with a corner
+    on a wall and its front into it backs off for a moment (``backing``: ticks left)."""
+
+    def __init__(self, config: Config, field: Field, motion: Motion) -> None:
+        self.field, self.motion = field, motion
+        self.control = PoseControl(
+            max_speed_mps=config.planner.vmax_mps,
+            max_accel_mps2=config.planner.at_max_mps2,
+            distance_gain_1_s=POSE_DISTANCE_GAIN_1_S,
+        )
+        dt = 1.0 / config.physics.camera_rate_hz
+        # the pose controller's acceleration limits, per tick (m/s, rad/s)
+        self.dv = self.control.max_accel_mps2 * dt
+        self.dw = self.control.max_angular_accel_rad_s2 * dt
+        self.half_diagonal = config.robot.size_m * math.sqrt(2.0) / 2.0
+        self.backing = 0
+
+    def drive(self, pose: Sequence[float], cmd: GoToPose) -> tuple[float, float]:
         """The pose controller towards ``cmd``, within its acceleration limits."""
+        control = self.control
         theta = cmd.theta
         if theta is None:  # heading free: straight at the point, forwards or backwards
             theta = math.atan2(cmd.y - pose[1], cmd.x - pose[0])
-            if self.pose_control.allow_reverse and abs(angle_diff(theta, pose[2])) > 0.5 * math.pi:
+            if control.allow_reverse and abs(angle_diff(theta, pose[2])) > 0.5 * math.pi:
                 # backing up to it: the back faces it and the goal heading is the front's (the
                 # pose controller turns it round for a reversal), or it would swing the robot
                 # half a turn on the way
                 theta += math.pi
-        speed = self.pose_control.max_speed_mps if cmd.speed_mps is None else cmd.speed_mps
-        v, omega = go_to_pose_one(pose, (cmd.x, cmd.y, theta), self.pose_control, speed)
-        if v > 0.0 and self._into_wall(pose):
-            self._backing = WALL_BACK_OFF_TICKS
-        if self._backing > 0:
+        speed = control.max_speed_mps if cmd.speed_mps is None else cmd.speed_mps
+        v, omega = go_to_pose_one(pose, (cmd.x, cmd.y, theta), control, speed)
+        if v > 0.0 and self.into_wall(pose):
+            self.backing = WALL_BACK_OFF_TICKS
+        if self.backing > 0:
             # a corner on the wall and the front into it: it can neither drive on nor turn
             # (the corner would go into the wall), so it backs off for a moment, turning
             # towards the pose's heading as it goes (the pose controller would drive it back in)
-            self._backing -= 1
+            self.backing -= 1
             v = -WALL_BACK_OFF_MPS
-            turn = self.pose_control.turn_gain_1_s * angle_diff(theta, pose[2])
-            cap = self.pose_control.max_omega_rad_s
+            turn = control.turn_gain_1_s * angle_diff(theta, pose[2])
+            cap = control.max_omega_rad_s
             omega = min(max(turn, -cap), cap)
-        v = limit_change(v, self.last_v, self.pose_dv)
-        omega = limit_change(omega, self.last_omega, self.pose_dw)
-        return self._wheels(v, omega)
+        motion = self.motion
+        v = limit_change(v, motion.last_v, self.dv)
+        omega = limit_change(omega, motion.last_omega, self.dw)
+        return motion.wheels(v, omega)
 
-    def _into_wall(self, pose: Sequence[float]) -> bool:
+    def into_wall(self, pose: Sequence[float]) -> bool:
         """Whether the robot at ``pose`` may have a corner on a wall and faces into it: a
         short step forwards would bring its centre nearer the walls than its half diagonal,
         one backwards would not."""
-        field, reach = self.field, self._half_diagonal
+        field, reach = self.field, self.half_diagonal
         x, y, theta = pose
         if field.clear_of_walls(x, y, reach + WALL_STEP_M):
             return False  # the common case: far from every wall
@@ -333,7 +275,46 @@ class Pilot:
             x - dx, y - dy, reach
         )
 
-    def _track(
+
+class PlanFollower:
+    """``PlanTo``: a Bezier plan (with the avoidance of Section 6) tracked through its
+    references, kept while it stays good and re-planned when it does not.
+
+    State: ``plan`` (what the robot follows), ``avoided`` (the avoidance's answer, for
+    re-checks), ``walls`` (the boundary it was checked against), ``target`` (the command it was
+    planned for), ``t0`` (when, s), ``last_plan_tick`` and ``ref`` (the reference now, when
+    already sampled this tick).
+    """
+
+    def __init__(
+        self,
+        config: Config,
+        field: Field,
+        stats: PilotStats,
+        motion: Motion,
+        pose: PoseExecutor,
+    ) -> None:
+        self.config, self.field, self.stats = config, field, stats
+        self.motion, self.pose = motion, pose
+        self.limits = Limits.from_config(config.planner)
+        self.gains = config.control
+        self.lookahead_s = LOOKAHEAD_TICKS * (1.0 / config.physics.camera_rate_hz)
+        self.avoidance = (
+            AvoidanceSettings.from_config(config) if config.planner.avoid_obstacles else None
+        )
+        self.plan: Plan | AvoidedPlan | None = None
+        self.avoided: AvoidedPlan | None = None
+        self.walls: Field | None = None
+        self.target: PlanTo | None = None
+        self.t0 = 0.0
+        self.last_plan_tick = -(10**9)
+        self.ref: ReferencePoint | None = None
+
+    def reset(self) -> None:
+        """Forget the plan (a placement, or a command of another kind)."""
+        self.plan = self.avoided = None
+
+    def track(
         self,
         pose: Sequence[float],
         reference: tuple[float, float, float],
@@ -342,34 +323,13 @@ class Pilot:
     ) -> tuple[float, float]:
         """The tracking controller onto ``reference`` with feed-forward speeds, within traction."""
         v, omega = track_one(reference, v_ref, omega_ref, pose, self.gains)
-        v, omega = self.within_traction(v, omega)
-        return self._wheels(v, omega)
+        motion = self.motion
+        v, omega = motion.within_traction(v, omega)
+        return motion.wheels(v, omega)
 
-    def _waypoints(
+    def drive(
         self,
-        t_s: float,
-        pose: Sequence[float],
-        velocity: Sequence[float],
-        cmd: FollowWaypoints,
-        scene: RobotScene,
-        row: int,
-    ) -> tuple[float, float]:
-        points = cmd.points
-        while (
-            self.waypoint < len(points) - 1
-            and math.hypot(points[self.waypoint][0] - pose[0], points[self.waypoint][1] - pose[1])
-            < WAYPOINT_REACHED_M
-        ):
-            self.waypoint += 1
-        x, y = points[self.waypoint]
-        if self.waypoint == len(points) - 1:
-            return self._go_to(pose, GoToPose(x, y, None, cmd.speed_mps))
-        nx, ny = points[self.waypoint + 1]
-        heading = math.atan2(ny - y, nx - x)
-        return self._follow(t_s, pose, velocity, PlanTo(x, y, heading, cmd.speed_mps), scene, row)
-
-    def _strike(
-        self,
+        tick: int,
         t_s: float,
         pose: Sequence[float],
         velocity: Sequence[float],
@@ -377,90 +337,50 @@ class Pilot:
         scene: RobotScene,
         row: int,
     ) -> tuple[float, float]:
-        """A strike: a plan to the run-in point, then straight along the line of the hit at
-        the hit speed through the contact point (the final approach), then a stop."""
-        c, s = math.cos(cmd.theta), math.sin(cmd.theta)
-        dx, dy = pose[0] - cmd.x, pose[1] - cmd.y
-        along, across = c * dx + s * dy, c * dy - s * dx  # from the contact point (m)
-        heading_error = angle_diff(pose[2], cmd.theta)
-        on_line = abs(across) <= ON_LINE_M and abs(heading_error) <= ON_LINE_RAD
-        last = self._strike_at
-        if last is None or math.hypot(cmd.x - last[0], cmd.y - last[1]) > NEW_STRIKE_M:
-            # a new strike: too near for a plan onto the line and a run-in, the plan goes to
-            # the contact point itself and its follow-through strikes (the paper's hit)
-            self._direct = not on_line and -along < RUN_IN_M + RUN_IN_PLAN_M
-        self._strike_at = (cmd.x, cmd.y)
-        if self._direct:
-            self._run_in = False
-            return self._follow(t_s, pose, velocity, replace(cmd, strike=False), scene, row)
-        entry = RUN_IN_M + (2.0 if self._run_in else 1.0) * RUN_IN_ENTRY_M  # hysteresis
-        if on_line or (along >= -entry and (self._run_in or abs(across) <= LINE_ACROSS_M)):
-            # on the line and facing the aim already, no plan is needed (a short one from
-            # rest can be slow to start): the run along it speeds up within traction
-            self._run_in = True
-            self._ref = None
-            if along > STRIKE_FOLLOW_THROUGH_M:
-                return self._stop()
-            v = cmd.speed_mps * math.cos(heading_error)
-            omega = -LINE_GAIN_THETA * math.sin(heading_error)
-            if along < -LINE_HOLD_M:  # the last stretch holds the heading only
-                omega -= v * LINE_GAIN_Y * across
-            v, omega = self.within_traction(v, omega)
-            return self._wheels(v, omega)
-        self._run_in = False
-        run_in = PlanTo(cmd.x - RUN_IN_M * c, cmd.y - RUN_IN_M * s, cmd.theta, cmd.speed_mps)
-        return self._follow(t_s, pose, velocity, run_in, scene, row)
-
-    def _follow(
-        self,
-        t_s: float,
-        pose: Sequence[float],
-        velocity: Sequence[float],
-        cmd: PlanTo,
-        scene: RobotScene,
-        row: int,
-    ) -> tuple[float, float]:
-        self._ref = None
-        if self._needs_plan(t_s, pose, cmd, scene, row):
-            self._replan(t_s, pose, velocity, cmd, scene, row)
-            self._ref = None
-        assert self.plan is not None
-        tau = t_s - self.plan_t0
-        duration = self.plan.duration
+        """Follow (or make) the plan to ``cmd`` at camera tick ``tick``."""
+        self.ref = None
+        if self.needs_plan(tick, t_s, pose, cmd, scene, row):
+            self.replan(tick, t_s, pose, velocity, cmd, scene, row)
+            self.ref = None
+        plan = self.plan
+        assert plan is not None
+        tau = t_s - self.t0
+        duration = plan.duration
         if tau > duration + FOLLOW_THROUGH_S:
             if cmd.speed_mps == 0:
-                return self._go_to(pose, GoToPose(cmd.x, cmd.y, cmd.theta))
-            return self._stop()
+                return self.pose.drive(pose, GoToPose(cmd.x, cmd.y, cmd.theta))
+            return self.motion.stop()
         if tau > duration:  # follow through along the hit direction
-            ref = self.plan.sample(duration)
+            ref = plan.sample(duration)
             dt = tau - duration
             rx = ref.x + ref.v * dt * math.cos(ref.theta)
             ry = ref.y + ref.v * dt * math.sin(ref.theta)
-            return self._track(pose, (rx, ry, ref.theta), ref.v, 0.0)
-        ref = self._ref or self.plan.sample(tau)  # sampled by _needs_plan when it kept the plan
+            return self.track(pose, (rx, ry, ref.theta), ref.v, 0.0)
+        ref = self.ref or plan.sample(tau)  # sampled by needs_plan when it kept the plan
         # feed-forward a tick ahead: the set-point holds for a whole tick and the wheels take a
         # moment to get there
-        ff = self.plan.sample(min(tau + self.lookahead_s, duration))
+        ff = plan.sample(min(tau + self.lookahead_s, duration))
         self.stats.tracking_error_sum_m += math.hypot(ref.x - pose[0], ref.y - pose[1])
         self.stats.tracking_samples += 1
-        return self._track(pose, (ref.x, ref.y, ref.theta), ff.v, ff.omega)
+        return self.track(pose, (ref.x, ref.y, ref.theta), ff.v, ff.omega)
 
-    def within_traction(self, v: float, omega: float) -> tuple[float, float]:
-        """A tracking command shaped to what the wheels' friction allows in one tick from what
-        the robot was last asked for (:func:`~mirosot_sim.control.tracking.within_traction`)."""
-        return within_traction(v, omega, self.last_v, self.last_omega, self.traction)
-
-    def _needs_plan(
-        self, t_s: float, pose: Sequence[float], cmd: PlanTo, scene: RobotScene, row: int
+    def needs_plan(
+        self,
+        tick: int,
+        t_s: float,
+        pose: Sequence[float],
+        cmd: PlanTo,
+        scene: RobotScene,
+        row: int,
     ) -> bool:
-        if self.plan is None or self.plan_target is None:
+        plan, old = self.plan, self.target
+        if plan is None or old is None:
             return True
-        if self.tick - self.last_plan_tick < MIN_REPLAN_TICKS:
+        if tick - self.last_plan_tick < MIN_REPLAN_TICKS:
             return False
-        old = self.plan_target
-        tau = t_s - self.plan_t0
+        tau = t_s - self.t0
         # close to the hit, commit: a fresh plan from here could only arrive slower
-        committed = self.plan.duration - tau < COMMIT_S
+        committed = plan.duration - tau < COMMIT_S
         moved = math.hypot(cmd.x - old.x, cmd.y - old.y)
         if moved > (COMMITTED_REPLAN_TARGET_M if committed else REPLAN_TARGET_M) or (
             not committed
@@ -470,21 +390,22 @@ class Pilot:
             )
         ):
             return True
-        if tau >= self.plan.duration:
+        if tau >= plan.duration:
             # following through; once that is over the same command means the hit did not
             # happen (the ball is still there): try again from where the robot is
-            return tau > self.plan.duration + FOLLOW_THROUGH_S
-        ref = self._ref = self.plan.sample(tau)
+            return tau > plan.duration + FOLLOW_THROUGH_S
+        ref = self.ref = plan.sample(tau)
         if math.hypot(ref.x - pose[0], ref.y - pose[1]) > REPLAN_DEVIATION_M:
             return True
-        if self.avoided is not None and (self.tick - self.last_plan_tick) % RECHECK_TICKS == 0:
+        if self.avoided is not None and (tick - self.last_plan_tick) % RECHECK_TICKS == 0:
             # keep a plan whose rest is still safe against the fresh estimates
             obstacles = scene.others(row)
-            return bool(obstacles) and not self.avoided.recheck(tau, obstacles, self._walls).safe
+            return bool(obstacles) and not self.avoided.recheck(tau, obstacles, self.walls).safe
         return False
 
-    def _replan(
+    def replan(
         self,
+        tick: int,
         t_s: float,
         pose: Sequence[float],
         velocity: Sequence[float],
@@ -492,26 +413,27 @@ class Pilot:
         scene: RobotScene,
         row: int,
     ) -> None:
+        limits = self.limits
         heading = float(pose[2])
         v0 = max(0.0, math.cos(heading) * velocity[0] + math.sin(heading) * velocity[1])
-        v0 = min(v0, self.limits.vmax)
+        v0 = min(v0, limits.vmax)
         method = cmd.method or self.config.planner.method
         start_pose = (float(pose[0]), float(pose[1]), heading)
         target = (cmd.x, cmd.y, cmd.theta)
         # a hit speed the robot could not reach even on a straight run would only make the
         # planner loop (Eq. 13: a large end radius in a short hop): ask for what is reachable
         hop = math.hypot(cmd.x - start_pose[0], cmd.y - start_pose[1])
-        reachable = math.sqrt(v0 * v0 + 2.0 * self.limits.at_max * REACHABLE_SHARE * hop)
-        vs = min(cmd.speed_mps, self.limits.vmax, reachable)
+        reachable = math.sqrt(v0 * v0 + 2.0 * limits.at_max * REACHABLE_SHARE * hop)
+        vs = min(cmd.speed_mps, limits.vmax, reachable)
         previous = self.plan.plan if isinstance(self.plan, AvoidedPlan) else self.plan
         warm = previous if previous is not None and previous.method == method else None
         clock = time.perf_counter()
-        plan = self._plan(start_pose, v0, target, vs, method, warm)
-        if method != "paper" and not self._inside(plan):
+        plan = self.path(start_pose, v0, target, vs, method, warm)
+        if method != "paper" and not self.inside(plan):
             # a minimum-time shape that swings out of the field: the paper's compact
             # polygon instead, when that one stays inside
-            compact = self._plan(start_pose, v0, target, vs, "paper", None)
-            if self._inside(compact):
+            compact = self.path(start_pose, v0, target, vs, "paper", None)
+            if self.inside(compact):
                 plan = compact
         self.avoided = None
         if self.avoidance is not None:  # Section 6: the other robots and the boundary
@@ -519,13 +441,13 @@ class Pilot:
             # must be struck there, and no stop-and-turn can change that
             r_m = self.avoidance.robot_radius_m + self.avoidance.safety_factor_m  # Eq. (21a)
             walls = self.field if self.field.clear_of_walls(cmd.x, cmd.y, r_m) else None
-            self._walls = walls
+            self.walls = walls
             avoided = plan_avoiding(
                 start_pose,
                 v0,
                 target,
                 vs,
-                self.limits,
+                limits,
                 [o for o in scene.others(row) if math.hypot(o.x - cmd.x, o.y - cmd.y) > CONTEST_M],
                 walls,
                 method=plan.method,
@@ -543,11 +465,11 @@ class Pilot:
         else:
             self.plan = plan
         self.stats.plan_wall_s += time.perf_counter() - clock
-        self.plan_target = cmd
-        self.plan_t0 = t_s
-        self.last_plan_tick = self.tick
+        self.target = cmd
+        self.t0 = t_s
+        self.last_plan_tick = tick
 
-    def _plan(
+    def path(
         self,
         start: tuple[float, float, float],
         v0: float,
@@ -568,7 +490,227 @@ class Pilot:
             warm_start=warm,
         )
 
-    def _inside(self, plan: Plan) -> bool:
+    def inside(self, plan: Plan) -> bool:
         """Whether the whole path keeps the robot's centre half a robot inside the walls."""
         margin = 0.5 * self.config.robot.size_m
         return bool(self.field.signed_distance(plan.points[::4]).min() >= margin)
+
+
+class WaypointExecutor:
+    """``FollowWaypoints``: a plan to each point in turn, passing through at the cruise speed,
+    the pose controller to the last (``index``: the point it is on)."""
+
+    def __init__(self, follower: PlanFollower, pose: PoseExecutor) -> None:
+        self.follower, self.pose = follower, pose
+        self.index = 0
+
+    def drive(
+        self,
+        tick: int,
+        t_s: float,
+        pose: Sequence[float],
+        velocity: Sequence[float],
+        cmd: FollowWaypoints,
+        scene: RobotScene,
+        row: int,
+    ) -> tuple[float, float]:
+        points = cmd.points
+        while (
+            self.index < len(points) - 1
+            and math.hypot(points[self.index][0] - pose[0], points[self.index][1] - pose[1])
+            < WAYPOINT_REACHED_M
+        ):
+            self.index += 1
+        x, y = points[self.index]
+        if self.index == len(points) - 1:
+            return self.pose.drive(pose, GoToPose(x, y, None, cmd.speed_mps))
+        nx, ny = points[self.index + 1]
+        heading = math.atan2(ny - y, nx - x)
+        return self.follower.drive(
+            tick, t_s, pose, velocity, PlanTo(x, y, heading, cmd.speed_mps), scene, row
+        )
+
+
+class StrikeExecutor:
+    """``PlanTo.strike``: a plan to the run-in point, then straight along the line of the hit at
+    the hit speed through the contact point (the final approach), then a stop.
+
+    State: ``at`` (the strike's contact point), ``direct`` (planned straight to it, with no
+    room for a run-in), ``run_in`` (on the final approach).
+    """
+
+    def __init__(self, follower: PlanFollower, motion: Motion) -> None:
+        self.follower, self.motion = follower, motion
+        self.at: tuple[float, float] | None = None
+        self.direct = False
+        self.run_in = False
+
+    def clear(self) -> None:
+        """No strike under way (the robot follows a plain plan)."""
+        self.run_in = False
+        self.at = None
+
+    def drive(
+        self,
+        tick: int,
+        t_s: float,
+        pose: Sequence[float],
+        velocity: Sequence[float],
+        cmd: PlanTo,
+        scene: RobotScene,
+        row: int,
+    ) -> tuple[float, float]:
+        c, s = math.cos(cmd.theta), math.sin(cmd.theta)
+        dx, dy = pose[0] - cmd.x, pose[1] - cmd.y
+        along, across = c * dx + s * dy, c * dy - s * dx  # from the contact point (m)
+        heading_error = angle_diff(pose[2], cmd.theta)
+        on_line = abs(across) <= ON_LINE_M and abs(heading_error) <= ON_LINE_RAD
+        last = self.at
+        if last is None or math.hypot(cmd.x - last[0], cmd.y - last[1]) > NEW_STRIKE_M:
+            # a new strike: too near for a plan onto the line and a run-in, the plan goes to
+            # the contact point itself and its follow-through strikes (the paper's hit)
+            self.direct = not on_line and -along < RUN_IN_M + RUN_IN_PLAN_M
+        self.at = (cmd.x, cmd.y)
+        follower = self.follower
+        if self.direct:
+            self.run_in = False
+            return follower.drive(tick, t_s, pose, velocity, replace(cmd, strike=False), scene, row)
+        entry = RUN_IN_M + (2.0 if self.run_in else 1.0) * RUN_IN_ENTRY_M  # hysteresis
+        if on_line or (along >= -entry and (self.run_in or abs(across) <= LINE_ACROSS_M)):
+            # on the line and facing the aim already, no plan is needed (a short one from
+            # rest can be slow to start): the run along it speeds up within traction
+            self.run_in = True
+            follower.ref = None
+            motion = self.motion
+            if along > STRIKE_FOLLOW_THROUGH_M:
+                return motion.stop()
+            v = cmd.speed_mps * math.cos(heading_error)
+            omega = -LINE_GAIN_THETA * math.sin(heading_error)
+            if along < -LINE_HOLD_M:  # the last stretch holds the heading only
+                omega -= v * LINE_GAIN_Y * across
+            v, omega = motion.within_traction(v, omega)
+            return motion.wheels(v, omega)
+        self.run_in = False
+        run_in = PlanTo(cmd.x - RUN_IN_M * c, cmd.y - RUN_IN_M * s, cmd.theta, cmd.speed_mps)
+        return follower.drive(tick, t_s, pose, velocity, run_in, scene, row)
+
+
+class Pilot:
+    """Executes one robot's commands: each tick, its command's executor."""
+
+    def __init__(self, robot_id: str, config: Config, stats: PilotStats, field: Field) -> None:
+        self.robot_id = robot_id
+        self.config = config
+        self.field = field
+        self.stats = stats
+        self.command: Command = Hold()
+        self.tick = 0
+        self.motion = Motion(config)
+        self.pose = PoseExecutor(config, field, self.motion)
+        self.follower = PlanFollower(config, field, stats, self.motion, self.pose)
+        self.waypoints = WaypointExecutor(self.follower, self.pose)
+        self.strike = StrikeExecutor(self.follower, self.motion)
+
+    # --- what other parts read ---------------------------------------------------------------
+    @property
+    def plan(self) -> Plan | AvoidedPlan | None:
+        """The plan the robot follows (None: none)."""
+        return self.follower.plan
+
+    @plan.setter
+    def plan(self, plan: Plan | AvoidedPlan | None) -> None:
+        self.follower.plan = plan
+
+    @property
+    def plan_t0(self) -> float:
+        """When the plan followed was made (s)."""
+        return self.follower.t0
+
+    @property
+    def waypoint(self) -> int:
+        """The waypoint a ``FollowWaypoints`` command is on."""
+        return self.waypoints.index
+
+    @waypoint.setter
+    def waypoint(self, index: int) -> None:
+        self.waypoints.index = index
+
+    @property
+    def last_v(self) -> float:
+        """The forward speed the robot was last asked for (m/s)."""
+        return self.motion.last_v
+
+    @property
+    def last_omega(self) -> float:
+        """The turn rate the robot was last asked for (rad/s)."""
+        return self.motion.last_omega
+
+    @property
+    def on_run_in(self) -> bool:
+        """Whether the robot is on a strike's final approach, straight along the line of the hit."""
+        return self.strike.run_in
+
+    def within_traction(self, v: float, omega: float) -> tuple[float, float]:
+        """A tracking command shaped to what the wheels' friction allows in one tick."""
+        return self.motion.within_traction(v, omega)
+
+    def overlay(self) -> PathOverlay | None:
+        """The plan being followed, for observers to draw (None when not following one)."""
+        plan = self.follower.plan
+        if plan is None or not isinstance(self.command, PlanTo | FollowWaypoints):
+            return None
+        if isinstance(plan, AvoidedPlan) and plan.scheme != "none":
+            return PathOverlay(self.robot_id, plan.points, tuple(plan.polygons), plan.margins)
+        return PathOverlay(self.robot_id, plan.points, (plan.control_points,))
+
+    # --- orders ------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget plans (after the referee placed the robots)."""
+        follower = self.follower
+        follower.reset()
+        follower.target = None
+        self.motion.fresh = True
+
+    def set_command(self, command: Command) -> None:
+        """The robot's new order. Another kind of order drops the plan; an order of the same
+        kind keeps it (the pilot re-plans when its target moves), with no field-by-field
+        comparison, except waypoints, which start from the first unless the order is equal."""
+        if command.__class__ is not self.command.__class__:
+            self.follower.reset()
+            if isinstance(command, FollowWaypoints):
+                self.waypoints.index = 0
+        elif isinstance(command, FollowWaypoints) and command != self.command:
+            self.waypoints.index = 0
+        self.command = command
+
+    # --- per tick ---------------------------------------------------------------------------
+    def drive(
+        self,
+        t_s: float,
+        pose: Sequence[float],
+        velocity: Sequence[float],
+        scene: RobotScene,
+        row: int,
+    ) -> tuple[float, float]:
+        """This tick's (left, right) wheel set-points (m/s) for the robot estimated at ``pose``
+        (x, y, theta) moving at ``velocity`` (vx, vy, omega), field frame. ``scene``: every robot
+        as estimated this tick, this one in row ``row``; the others are its obstacles, read only
+        when the pilot plans or re-checks a plan against them."""
+        self.tick = tick = self.tick + 1
+        motion = self.motion
+        if motion.fresh:
+            motion.start(pose, velocity)
+        cmd = self.command
+        if isinstance(cmd, Hold):
+            return motion.stop()
+        if isinstance(cmd, WheelSpeeds):
+            return motion.set_wheels(cmd.left_mps, cmd.right_mps)
+        if isinstance(cmd, GoToPose):
+            return self.pose.drive(pose, cmd)
+        if isinstance(cmd, FollowWaypoints):
+            return self.waypoints.drive(tick, t_s, pose, velocity, cmd, scene, row)
+        assert isinstance(cmd, PlanTo)
+        if cmd.strike:
+            return self.strike.drive(tick, t_s, pose, velocity, cmd, scene, row)
+        self.strike.clear()
+        return self.follower.drive(tick, t_s, pose, velocity, cmd, scene, row)
