@@ -16,6 +16,16 @@ Each camera tick (``Match.tick``):
    decide from at the next tick;
 7. the snapshot goes to the digest, the expectations and the observers (trace, renderer).
 
+``Match`` keeps this order and the match's lifecycle (set-up, ``step``, ``reset``, ``run``, the
+end and the observers) and applies the script's commands and the referee's decisions. Beside it:
+:mod:`~mirosot_sim.match.team` (each team's commands: its strategy within the decide budget or an
+external team's orders, the command checks, the frame, the ``HitBall`` resolution),
+:mod:`~mirosot_sim.match.views` (the estimate as each team's ``TeamView``) and
+:mod:`~mirosot_sim.match.stats` (digest, skid time, plan counts, the ``MatchResult``). Other
+packages drive a match through its public methods: :meth:`Match.place`, :meth:`Match.hold` /
+:meth:`Match.release`, :meth:`Match.add_event`, :meth:`Match.add_observer` (a
+:class:`StageObserver` is told when each stage begins).
+
 Every command that enters (a strategy's ``decide``, ``Match.step``'s, the script's) is checked
 where it enters (:func:`~mirosot_sim.strategy.commands.command_problem`): a strategy's bad
 command, a ``decide`` that raises or runs over ``strategy.decide_budget_s`` of wall time ends the

@@ -4,8 +4,8 @@ An :class:`Estimate` is in the field frame (``frame == "home"``: the home team's
 frame) or in a team-relative frame. :meth:`Estimate.for_team` gives the away team the field rotated
 by pi about the centre (``geometry.mirrored_robot`` for each robot, :func:`mirrored_ball`): the
 match's views of the away frame use the same two functions (:mod:`mirosot_sim.match.views`).
-Robot ids and their order never change, so ``index("away1")`` is the same row in every view. Arrays are read-only: the same estimate is
-handed to both teams.
+Robot ids and their order never change, so ``index("away1")`` is the same row in every view.
+Arrays are read-only: the same estimate is handed to both teams.
 """
 
 from __future__ import annotations
