@@ -65,7 +65,7 @@ def reaches(source: str, names: dict[str, set[str]], package: str) -> list[tuple
 
 def test_no_package_reads_the_private_state_of_the_match_core() -> None:
     names = private_names()
-    assert {"_overrides", "_run_in", "_advance"} <= set(names)  # the scan sees the classes
+    assert {"_overrides", "_held", "_advance"} <= set(names)  # the scan sees the classes
     found = []
     for path in sorted(PACKAGE.rglob("*.py")):
         rel = path.relative_to(PACKAGE).as_posix()
