@@ -35,8 +35,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from mirosot_sim.config.schema import ControlConfig
-from mirosot_sim.geometry import TAU, wrap_angle
+from mirosot_sim.config.schema import Config, ControlConfig
+from mirosot_sim.geometry import angle_diff, wrap_angle
 
 PI = math.pi
 HALF_PI = 0.5 * math.pi
@@ -83,6 +83,46 @@ def limit_change(value: float, previous: float, max_change: float) -> float:
     return min(max(value, previous - max_change), previous + max_change)
 
 
+#: Below this speed (m/s) the lateral-acceleration cap on omega is not applied (turning on the
+#: spot needs no lateral force).
+MIN_SPEED_FOR_LATERAL_CAP_MPS = 0.2
+#: Share of the wheels' traction the controller may spend on yaw acceleration.
+YAW_TRACTION_SHARE = 0.6
+
+
+@dataclass(frozen=True, slots=True)
+class Traction:
+    """What the wheels' friction allows a robot in one camera tick: a change of forward speed
+    of ``dv_mps`` (a_tMax dt), a lateral acceleration |v omega| of ``ar_max_mps2``, a change of
+    turn rate of ``dw_rad_s`` (the wheels' differential traction, YAW_TRACTION_SHARE of
+    2 mu g / track, times dt)."""
+
+    dv_mps: float
+    ar_max_mps2: float
+    dw_rad_s: float
+
+    @classmethod
+    def of(cls, config: Config) -> Traction:
+        dt = 1.0 / config.physics.camera_rate_hz
+        mu_g = config.robot.ground_friction * config.physics.gravity_mps2
+        max_yaw_accel = YAW_TRACTION_SHARE * 2.0 * mu_g / config.robot.wheel_track_m
+        return cls(config.planner.at_max_mps2 * dt, config.planner.ar_max_mps2, max_yaw_accel * dt)
+
+
+def within_traction(
+    v: float, omega: float, last_v: float, last_omega: float, traction: Traction
+) -> tuple[float, float]:
+    """Body speeds (m/s, rad/s) shaped to what the wheels' friction allows in one tick from
+    (``last_v``, ``last_omega``): tangential change within a_tMax, lateral acceleration
+    |v omega| within a_rMax, yaw acceleration within the wheels' differential traction. The
+    tracking corrections otherwise ask for more than mu*g on a tight turn and the robot skids
+    off its path (the pilot's tracking and the envs' ``velocity`` actions alike)."""
+    v = limit_change(v, last_v, traction.dv_mps)
+    cap = traction.ar_max_mps2 / max(abs(v), MIN_SPEED_FOR_LATERAL_CAP_MPS)
+    omega = min(max(omega, -cap), cap)
+    return v, limit_change(omega, last_omega, traction.dw_rad_s)
+
+
 @dataclass(frozen=True, slots=True)
 class PoseControl:
     """Limits and gains of :func:`go_to_pose_one` (units in the names)."""
@@ -127,9 +167,8 @@ def go_to_pose_one(
     gx, gy, g_theta = goal
     dx, dy = gx - x, gy - y
     rho = math.hypot(dx, dy)
-    # wrap_angle(a) inlined below as (a + PI) % TAU - PI: a call per angle costs more here
     if rho <= settings.position_tolerance_m:  # arrived: turn on the spot, then stop
-        heading_error = (g_theta - theta + PI) % TAU - PI
+        heading_error = angle_diff(g_theta, theta)
         if abs(heading_error) <= settings.heading_tolerance_rad:
             return 0.0, 0.0
         turn_cap = min(
@@ -139,14 +178,14 @@ def go_to_pose_one(
         return 0.0, min(max(settings.turn_gain_1_s * heading_error, -turn_cap), turn_cap)
 
     line_of_sight = math.atan2(dy, dx)
-    alpha = (line_of_sight - theta + PI) % TAU - PI
+    alpha = angle_diff(line_of_sight, theta)
     goal_heading = g_theta
     direction = 1.0
     if settings.allow_reverse and abs(alpha) > HALF_PI:  # target behind: back first
         direction = -1.0
-        alpha = (alpha + PI + PI) % TAU - PI
+        alpha = wrap_angle(alpha + PI)
         goal_heading = g_theta + PI
-    phi = (line_of_sight - goal_heading + PI) % TAU - PI
+    phi = angle_diff(line_of_sight, goal_heading)
 
     # v / rho, never negative: a target still behind a robot that may not reverse is first
     # turned towards (the Lyapunov decrease holds with any v >= 0 in the cancelling term)
