@@ -15,11 +15,17 @@ metric                 worse when           test on the seeds in both       unpa
 =====================  ===================  ==============================  ====================
 expectation pass rate  lower                exact sign test (McNemar) on    Fisher exact on
                                             the seeds whose passes changed  passed / total
-goal difference        lower (home - away)  paired t on per-seed changes    Welch t
+goal difference        lower (home - away)  Wilcoxon signed-rank on the     Mann-Whitney U
+                                            per-seed changes
 completed matches      lower (more fail)    exact sign test (McNemar)       Fisher exact
 wheel skid time        higher (s / match)   paired t on per-seed changes    Welch t
-robot collisions       higher (per match)   paired t on per-seed changes    Welch t
+robot collisions       higher (per match)   Wilcoxon signed-rank            Mann-Whitney U
 =====================  ===================  ==============================  ====================
+
+Goal differences and collisions are counts with heavy tails (a worse team loses some seeds by
+one goal and others by nine), so they are ranked rather than averaged: see
+:mod:`.signed_rank` (zero changes left out, tied sizes on their mean rank, exact p-values for
+small runs). Skid time is a duration and keeps the paired t-test.
 
 Pairs are the seeds played in both runs (both matches played, for the per-match numbers); the
 unpaired test is used only when fewer than two seeds (one, for the sign tests) match, and seeds
@@ -34,12 +40,13 @@ machine and is never compared.
 
 What the run could have seen: for each metric ``min_detectable`` is the smallest worsening (in
 the metric's units) that this test, on this many seeds with this spread, finds with 80 %
-probability at ``alpha`` (noncentral t for the t-tests; the arcsine approximation, unpaired and
-so conservative, for the rates). For the goal difference ``seeds_needed`` is the number of seeds
-at which a drop of ``detect`` goals per match (default 0.5, ``--detect``) is found with 80 %
-probability, from the spread of this run's per-seed changes; when no seed changed at all (the
-same code run again) that spread says nothing about a change to come, and the figures use the
-seed-to-seed spread instead (as for unpaired runs: an upper bound).
+probability at ``alpha``: simulated for the signed-rank test (its changes' own spread, shifted;
+see :mod:`.signed_rank`), the noncentral t for the t-test, the arcsine approximation (unpaired
+and so conservative) for the rates. For the goal difference ``seeds_needed`` is the number of
+seeds at which a drop of ``detect`` goals per match (default 0.5, ``--detect``) is found with 80
+% probability by the same test and spread; when no seed changed at all (the same code run again)
+that spread says nothing about a change to come, and the figures use the seed-to-seed spread
+instead (as for unpaired runs, whose figures are those of the t-test: an upper bound).
 """
 
 from __future__ import annotations
@@ -52,10 +59,12 @@ from pathlib import Path
 from typing import Any
 
 from mirosot_sim.atomic import write_text_atomic
+from mirosot_sim.batch import signed_rank
 from mirosot_sim.batch.stats import (
     DEFAULT_POWER,
     TTest,
     fisher_less,
+    mann_whitney_less,
     mean_std,
     min_detectable_drop,
     min_detectable_rate_drop,
@@ -409,6 +418,102 @@ def _mean_check(
     )
 
 
+def _rank_check(
+    scenario: str,
+    metric: str,
+    base: PerMatch,
+    cur: PerMatch,
+    value: Callable[[Mapping[str, Any]], float],
+    alpha: float,
+    *,
+    higher_is_worse: bool,
+    detect: float | None = None,
+) -> MetricCheck:
+    """A per-match count: the signed-rank test on the seeds played in both (power simulated for
+    it), Mann-Whitney U with the t-test's figures when fewer than two seeds pair."""
+    vb = [value(m) for m in _played(base)]
+    vc = [value(m) for m in _played(cur)]
+    mb, mc = mean_std(vb)[0], mean_std(vc)[0]
+    sign = -1.0 if higher_is_worse else 1.0
+    pairs = [(b, c) for b, c in _matched(base, cur) if not b["failed"] and not c["failed"]]
+    if len(pairs) < 2:
+        return _unpaired_rank_check(scenario, metric, vb, vc, alpha, sign, detect)
+    unmatched = len(vb) + len(vc) - 2 * len(pairs)
+    changes = [sign * (value(c) - value(b)) for b, c in pairs]
+    test = signed_rank.signed_rank_less(changes)
+    assert test is not None  # two pairs or more
+    spread = signed_rank.spread_of(changes)
+    if not any(spread):  # no seed changed (or all by the same): the seed-to-seed spread
+        spread = signed_rank.seed_to_seed_spread(vb, vc)
+    mde = signed_rank.min_detectable_drop(spread, len(pairs), alpha)
+    needed = signed_rank.seeds_needed(spread, detect, alpha) if detect is not None else None
+    name = f"Wilcoxon signed-rank ({len(pairs)} seeds)"
+    left_out = f", {unmatched} unmatched left out" if unmatched else ""
+    word = "rise" if higher_is_worse else "drop"
+    detail = (
+        f"change {sign * test.mean + 0.0:+.3g} (centre {sign * test.shift + 0.0:+.3g}), seeds "
+        f"worse {test.worse}, better {test.better}, same {test.same}; {name} one-sided "
+        f"p = {test.p_less:.3g}{left_out}; detectable {word} {_fmt(mde)}"
+    )
+    if detect is not None:
+        detail += f"; {'-' if needed is None else needed} seeds find a drop of {detect:g}"
+    return MetricCheck(
+        scenario,
+        metric,
+        mb,
+        mc,
+        test.p_less,
+        test.p_less < alpha and test.worse > 0,
+        detail,
+        name,
+        len(pairs),
+        unmatched,
+        mde,
+        needed,
+    )
+
+
+def _unpaired_rank_check(
+    scenario: str,
+    metric: str,
+    vb: Sequence[float],
+    vc: Sequence[float],
+    alpha: float,
+    sign: float,
+    detect: float | None,
+) -> MetricCheck:
+    mb, mc = mean_std(vb)[0], mean_std(vc)[0]
+    t = welch_less([sign * v for v in vb], [sign * v for v in vc])
+    if t is None:
+        return MetricCheck(
+            scenario, metric, mb, mc, None, False, "too few matches to test (need 2 a side)"
+        )
+    p = mann_whitney_less([sign * v for v in vb], [sign * v for v in vc])
+    sd = (mean_std(vb)[1] ** 2 + mean_std(vc)[1] ** 2) ** 0.5
+    mde, needed = _t_figures(t, sd, alpha, detect)
+    detail = (
+        f"change {sign * t.diff + 0.0:+.3g}, Mann-Whitney U (unpaired) one-sided p = {p:.3g}; "
+        f"detectable {'rise' if sign < 0 else 'drop'} {mde:.3g} (t approximation)"
+    )
+    if detect is not None:
+        detail += f"; {'-' if needed is None else needed} seeds find a drop of {detect:g}"
+    moved = sign * (mc - mb) < 0
+    return MetricCheck(
+        scenario,
+        metric,
+        mb,
+        mc,
+        p,
+        moved and p < alpha,
+        detail,
+        "Mann-Whitney U (unpaired)",
+        0,
+        0,
+        mde,
+        needed,
+    )
+
+
 def _goal_diff(m: Mapping[str, Any]) -> float:
     return float(m["goals_for"]) - float(m["goals_against"])
 
@@ -463,7 +568,7 @@ def compare_scenario(
             _expectations_changed(base, cur),
             alpha,
         ),
-        _mean_check(
+        _rank_check(
             name,
             "goal difference",
             base,
@@ -490,7 +595,7 @@ def compare_scenario(
             alpha,
             higher_is_worse=True,
         ),
-        _mean_check(
+        _rank_check(
             name,
             "robot collisions",
             base,

@@ -10,7 +10,9 @@ least this bad if nothing had changed, so small means beyond the noise):
   baseline's (as ``scipy.stats.ttest_ind`` with ``equal_var=False``), for unmatched runs;
 - :func:`sign_less`: the exact sign test on paired pass-fail outcomes (McNemar's exact test: the
   seeds that got worse among those that changed, binomial with p = 1/2);
-- :func:`fisher_less`: one-sided Fisher exact test that a pass rate went down, for unmatched runs.
+- :func:`fisher_less`: one-sided Fisher exact test that a pass rate went down, for unmatched runs;
+- :func:`mann_whitney_less`: the Mann-Whitney U test that counts went down, for unmatched runs
+  (the paired count test, Wilcoxon's signed-rank, is :mod:`.signed_rank`).
 
 Power (one-sided tests at ``alpha``; the spread is the run's own estimate):
 
@@ -99,6 +101,16 @@ def sign_less(worse: int, better: int) -> float:
     if n == 0:
         return 1.0
     return float(scipy_stats().binomtest(worse, n, 0.5, alternative="greater").pvalue)
+
+
+def mann_whitney_less(base: Sequence[float], cur: Sequence[float]) -> float:
+    """One-sided Mann-Whitney U test that ``cur`` tends below ``base`` (unpaired, for counts):
+    ``scipy.stats.mannwhitneyu`` (exact without ties for small runs, else normal with the tie
+    correction); 1.0 when every value is the same."""
+    if len(set(base) | set(cur)) < 2:
+        return 1.0
+    res = scipy_stats().mannwhitneyu(cur, base, alternative="less", method="auto")
+    return float(res.pvalue)
 
 
 @dataclass(frozen=True, slots=True)
