@@ -19,9 +19,10 @@ order in which matches finish.
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
-from collections.abc import Generator, Iterator, Sequence
+from collections.abc import Generator, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol
@@ -32,6 +33,8 @@ from mirosot_sim.batch.worker import init_worker, play_job
 
 #: How often (s) the parent drains the workers' "started" queue while it waits for results.
 POLL_S = 0.25
+#: Jobs in flight per worker process (the one playing and the next ones queued).
+QUEUED_PER_WORKER = 2
 #: How long (s) a worker may take to end after SIGTERM before it is killed.
 STOP_GRACE_S = 1.0
 WORKER_DIED = (
@@ -50,7 +53,7 @@ class Executor(Protocol):
 
     name: str
 
-    def run(self, jobs: Sequence[Job]) -> Iterator[Record]: ...
+    def run(self, jobs: Iterable[Job]) -> Iterator[Record]: ...
 
     def describe(self) -> str: ...
 
@@ -69,52 +72,80 @@ class LocalExecutor:
     def describe(self) -> str:
         return f"local, {self.workers} process{'es' if self.workers != 1 else ''}"
 
-    def run(self, jobs: Sequence[Job]) -> Iterator[Record]:
-        pending = list(jobs)
-        while pending:
+    def run(self, jobs: Iterable[Job]) -> Iterator[Record]:
+        """Records as matches finish. Jobs are taken from ``jobs`` as workers free up (a few
+        queued ahead of each), so a lazy iterable can stop giving jobs once its caller knows
+        enough; the matches already given are finished."""
+        pending: Iterator[Job] = iter(jobs)
+        while True:
             unfinished, started = yield from self._pool_pass(pending, self.workers)
+            if not unfinished:
+                return
             suspects = [j for j in unfinished if j.key in started]
-            if unfinished and not suspects:  # the pool broke before any of them started
-                for job in unfinished:
+            if not suspects:  # the pool broke before any of them started
+                for job in itertools.chain(unfinished, pending):
                     yield failed_record(job, WORKER_NO_START)
                 return
             for job in suspects:  # alone, so that a crash names its match
-                again, _ = yield from self._pool_pass([job], 1)
+                again, _ = yield from self._pool_pass(iter([job]), 1)
                 if again:
                     yield failed_record(job, WORKER_DIED)
-            pending = [j for j in unfinished if j.key not in started]
+            pending = itertools.chain([j for j in unfinished if j.key not in started], pending)
 
     def _pool_pass(
-        self, jobs: Sequence[Job], workers: int
+        self, jobs: Iterator[Job], workers: int
     ) -> Generator[Record, None, tuple[list[Job], set[tuple[str, int]]]]:
-        """Play ``jobs`` in one pool; returns the jobs a dead worker left unfinished, and the
-        keys of the jobs that had started (a match that killed its worker is among them)."""
+        """Play ``jobs`` in one pool, ``QUEUED_PER_WORKER`` per worker in flight; returns the
+        jobs a dead worker left unfinished (the rest of ``jobs`` is not taken), and the keys of
+        the jobs that had started (a match that killed its worker is among them)."""
+        first = next(jobs, None)
+        if first is None:
+            return [], set()
         started_queue = self.context.SimpleQueue()
         started: set[tuple[str, int]] = set()
         unfinished: list[Job] = []
         finished = False
         pool = ProcessPoolExecutor(
-            max_workers=min(workers, len(jobs)),
+            max_workers=workers,
             mp_context=self.context,
             initializer=init_worker,
             initargs=(started_queue, os.getpid()),
         )
+        window = QUEUED_PER_WORKER * workers
+        futures: dict[Future[Record], Job] = {}
+        not_done: set[Future[Record]] = set()
+        broken = False
+
+        def give(job: Job) -> None:
+            future = pool.submit(play_job, job)
+            futures[future] = job
+            not_done.add(future)
+
+        def refill() -> None:
+            while not broken and len(not_done) < window:
+                job = next(jobs, None)
+                if job is None:
+                    return
+                give(job)
+
         try:
-            futures: dict[Future[Record], Job] = {pool.submit(play_job, j): j for j in jobs}
-            not_done: set[Future[Record]] = set(futures)
+            give(first)
+            refill()
             while not_done:
                 done, not_done = wait(not_done, timeout=POLL_S, return_when=FIRST_COMPLETED)
                 _drain(started_queue, started)
                 for future in done:
-                    job = futures[future]
+                    job = futures.pop(future)
                     try:
                         record = future.result()
                     except BrokenProcessPool:
                         unfinished.append(job)
+                        broken = True
                         continue
                     except Exception as exc:  # e.g. a record that does not pickle
                         record = failed_record(job, f"worker: {type(exc).__name__}: {exc}")
                     yield record
+                refill()
             _drain(started_queue, started)
             finished = True
         finally:

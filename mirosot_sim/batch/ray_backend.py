@@ -28,7 +28,7 @@ from __future__ import annotations
 import logging
 import signal
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sized
 from typing import Any
 
 from mirosot_sim.batch.jobs import Job
@@ -98,18 +98,29 @@ class RayExecutor:
                 signal.signal(signum, handler)
         return True
 
-    def run(self, jobs: Sequence[Job]) -> Iterator[Record]:
+    def run(self, jobs: Iterable[Job]) -> Iterator[Record]:
+        """Jobs are taken from ``jobs`` as tasks finish (at most ``max_in_flight`` at once), so
+        a lazy iterable can stop giving jobs once its caller knows enough."""
         ray = import_ray()
         started_here = self._init(ray)
         in_flight: dict[Any, Job] = {}
         try:
             task = ray.remote(num_cpus=1, max_retries=0)(play_job)
-            queue = list(reversed(jobs))
-            cap = self.max_in_flight or len(jobs)
-            while queue or in_flight:
-                while queue and len(in_flight) < cap:
-                    job = queue.pop()
+            queue = iter(jobs)
+            if isinstance(jobs, Sized):
+                cap = self.max_in_flight or max(1, len(jobs))
+            else:
+                cap = self.max_in_flight or 2 * int(ray.cluster_resources().get("CPU", 1))
+            more = True
+            while more or in_flight:
+                while more and len(in_flight) < cap:
+                    job = next(queue, None)
+                    if job is None:
+                        more = False
+                        break
                     in_flight[task.remote(job)] = job
+                if not in_flight:
+                    break
                 # a timeout, so that a stop signal's handler gets to run in between
                 done, _ = ray.wait(list(in_flight), num_returns=1, timeout=POLL_S)
                 for ref in done:
