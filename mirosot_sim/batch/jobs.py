@@ -39,6 +39,8 @@ class Job:
     fingerprint: str = ""
     fingerprint_parts: tuple[tuple[str, str], ...] = ()  # (part, hash), see the module
     cwd: str = field(default_factory=os.getcwd)  # the batch's directory: own teams import from it
+    #: (side, strategy) pairs that replace the scenario's teams (``compare``); () keeps them
+    teams: tuple[tuple[str, str], ...] = ()
 
     @property
     def key(self) -> tuple[str, int]:

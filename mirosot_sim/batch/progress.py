@@ -3,6 +3,9 @@
 Drawn only when the stream is a terminal (``isatty()``), so logs and pipes stay clean. The ETA
 is the mean wall time per finished match so far times the matches left (s); the line is
 redrawn in place with a carriage return and ended with a newline by :meth:`Progress.close`.
+When the stream is not a terminal and ``every`` is set, one plain line is written per ``every``
+matches done (and at the last), so a CI log shows life; ``status`` adds a remark to each line
+or redraw (``compare --sprt`` gives its current log-likelihood ratio).
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ class Progress:
         *,
         enabled: bool | None = None,
         clock: Callable[[], float] = time.monotonic,
+        every: int | None = None,
+        status: Callable[[], str] | None = None,
     ) -> None:
         self.stream = stream if stream is not None else sys.stderr
         isatty = getattr(self.stream, "isatty", None)
@@ -43,6 +48,8 @@ class Progress:
         self._clock = clock
         self._t0 = clock()
         self._width = 0
+        self.every = every if not self.enabled else None
+        self.status = status
         if self.enabled and total:
             self._draw()
 
@@ -51,6 +58,15 @@ class Progress:
         self.failed += int(failed)
         if self.enabled:
             self._draw()
+        elif self.every and (self.done % self.every == 0 or self.done == self.total):
+            self.stream.write(f"progress: {self.plain()}\n")
+            self.stream.flush()
+
+    def plain(self) -> str:
+        """The figures without the bar: matches done, failed, elapsed, and the status."""
+        elapsed = _clock(self._clock() - self._t0)
+        extra = f", {self.status()}" if self.status is not None else ""
+        return f"{self.done}/{self.total} matches, {self.failed} failed, {elapsed} elapsed{extra}"
 
     def line(self) -> str:
         """The text of the bar now."""
@@ -64,9 +80,10 @@ class Progress:
             eta = f"took {_clock(elapsed)}"
         else:
             eta = f"ETA {_clock(elapsed / self.done * (self.total - self.done))}"
+        extra = f", {self.status()}" if self.status is not None else ""
         return (
             f"[{bar}] {self.done}/{self.total} matches, {self.failed} failed, "
-            f"{_clock(elapsed)} elapsed, {eta}"
+            f"{_clock(elapsed)} elapsed, {eta}{extra}"
         )
 
     def _draw(self) -> None:

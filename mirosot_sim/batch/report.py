@@ -200,7 +200,7 @@ def _scenario_section(data: ReportData, s: Mapping[str, Any]) -> str:
         [
             f'<section class="scenario" data-scenario="{_e(name)}">',
             f"<h2>{_e(name)}{_verdict(checks, base is not None)}</h2>",
-            _figures_table(s, base),
+            _figures_table(s, base, records),
             '<div class="charts">',
             _pass_rate_chart(s, base),
             _goal_difference_chart(s, base),
@@ -219,7 +219,18 @@ def _verdict(checks: Sequence[MetricCheck], has_baseline: bool) -> str:
     if bad:
         text = "REGRESSED: " + ", ".join(bad)
         return f'<span class="verdict regressed" data-verdict="regressed">{_e(text)}</span>'
-    return '<span class="verdict ok" data-verdict="ok">ok</span>'
+    return f'<span class="verdict ok" data-verdict="ok">{_e(badge_text(checks))}</span>'
+
+
+def badge_text(checks: Sequence[MetricCheck]) -> str:
+    """What an ok verdict means: no regression found, and the goal-difference drop the run
+    could have seen (80 % power at its alpha)."""
+    gd = next((c for c in checks if c.metric == "goal difference"), None)
+    if gd is None or gd.p_value is None:
+        return "no regression found (too few matches to test the goal difference)"
+    if gd.min_detectable is None:
+        return f"no regression found (with {gd.pairs or 'these'} seeds no goal drop could be seen)"
+    return f"no regression found (this run could have seen a drop of {gd.min_detectable:.2g} goals)"
 
 
 @dataclass(frozen=True, slots=True)
@@ -290,7 +301,27 @@ def _side_cells(side: _Side | None) -> dict[str, str]:
     }
 
 
-def _figures_table(s: Mapping[str, Any], base: PerMatch | None) -> str:
+#: Referee decisions counted per match in the figures: event kind -> label.
+COUNTED_EVENTS = {"penalty": "penalties per match", "free_ball": "free balls per match"}
+
+
+def _event_cells(records: Sequence[Mapping[str, Any]]) -> dict[str, str]:
+    """Per match (played matches of this run), the mean count of each of COUNTED_EVENTS."""
+    played = [r for r in records if r.get("status") != FAILED]
+    out = {}
+    for kind in COUNTED_EVENTS:
+        counts = [int((r.get("event_counts") or {}).get(kind, 0)) for r in played]
+        mean = sum(counts) / len(counts) if counts else 0.0
+        out[kind] = (
+            f'<td data-side="current" data-field="{kind}_per_match" data-value="{mean:.6g}">'
+            f"{mean:.2f} ({sum(counts)} in {len(counts)})</td>"
+        )
+    return out
+
+
+def _figures_table(
+    s: Mapping[str, Any], base: PerMatch | None, records: Sequence[Mapping[str, Any]] = ()
+) -> str:
     cur = _side_cells(_Side.of(s["per_match"]))
     old = _side_cells(_Side.of(base)) if base is not None else None
     labels = {
@@ -309,6 +340,9 @@ def _figures_table(s: Mapping[str, Any], base: PerMatch | None) -> str:
         )
         c = cur[key].replace("<td data-field", '<td data-side="current" data-field')
         rows.append(f"<tr><td>{_e(label)}</td>{b}{c}</tr>")
+    events = _event_cells(records)
+    for kind, label in COUNTED_EVENTS.items():  # a baseline file holds no events
+        rows.append(f"<tr><td>{_e(label)}</td><td>-</td>{events[kind]}</tr>")
     return '<table class="figures">' + "".join(rows) + "</table>"
 
 
@@ -374,7 +408,7 @@ def _goal_difference_chart(s: Mapping[str, Any], base: PerMatch | None) -> str:
     lo, hi = min(values) - 0.5, max(values) + 0.5
     step = max(10.0, min(40.0, 900.0 / len(seeds)))
     left, top, plot_h = 40, 36, 150
-    w, h = max(420, int(left + step * len(seeds) + 20)), top + plot_h + 28
+    w, h = max(420, int(left + step * len(seeds) + 20)), top + plot_h + 40
 
     def y(v: float) -> float:
         return top + plot_h * (hi - v) / (hi - lo)
@@ -392,6 +426,11 @@ def _goal_difference_chart(s: Mapping[str, Any], base: PerMatch | None) -> str:
             f'<line x1="{left}" y1="{y(v):.1f}" x2="{w - 10}" y2="{y(v):.1f}" stroke="{stroke}"/>'
             f'<text x="{left - 6}" y="{y(v) + 4:.1f}" text-anchor="end">{v:+d}</text>'
         )
+    body.append(
+        f'<text x="{(left + w - 10) / 2:.1f}" y="{h - 1}" text-anchor="middle">seed</text>'
+        f'<text x="10" y="{top + plot_h / 2:.1f}" text-anchor="middle" '
+        f'transform="rotate(-90 10 {top + plot_h / 2:.1f})">goals</text>'
+    )
     label_every = max(1, len(seeds) // 20)
     for i, seed in enumerate(seeds):
         body.extend(
@@ -399,7 +438,7 @@ def _goal_difference_chart(s: Mapping[str, Any], base: PerMatch | None) -> str:
         )
         if i % label_every == 0:
             body.append(
-                f'<text x="{left + step * (i + 0.5):.1f}" y="{h - 8}" '
+                f'<text x="{left + step * (i + 0.5):.1f}" y="{h - 18}" '
                 f'text-anchor="middle">{seed}</text>'
             )
     return _svg(w, h, "goal_difference", body)

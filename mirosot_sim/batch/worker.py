@@ -35,7 +35,7 @@ WATCHDOG_S = 0.5
 #: Exit status of a worker whose parent died (128 + SIGKILL, as if killed with it).
 ORPHAN_EXIT = 128 + 9
 
-_scenarios: dict[tuple[str, tuple[str, ...], str], Any] = {}
+_scenarios: dict[tuple[str, tuple[str, ...], str, tuple[tuple[str, str], ...]], Any] = {}
 #: Set by :func:`init_worker`: a queue to which each job's key is put when it starts, so the
 #: parent knows which matches were running when a worker process died.
 _started: Any = None
@@ -63,10 +63,26 @@ def _watch_parent(parent_pid: int) -> None:
 def _scenario(job: Job) -> Any:
     from mirosot_sim.match.scenario import load_scenario
 
-    cache_key = (job.path, job.config, job.fingerprint)
+    cache_key = (job.path, job.config, job.fingerprint, job.teams)
     if cache_key not in _scenarios:
-        _scenarios[cache_key] = load_scenario(job.path, config_overrides=job.config)
+        scenario = load_scenario(job.path, config_overrides=job.config)
+        if job.teams:
+            scenario = with_teams(scenario, dict(job.teams))
+        _scenarios[cache_key] = scenario
     return _scenarios[cache_key]
+
+
+def with_teams(scenario: Any, strategies: dict[str, str]) -> Any:
+    """The scenario with the strategies of some sides replaced (side -> strategy name); a side
+    keeps its colour and drops the parameters given for its old strategy."""
+    import dataclasses
+
+    from mirosot_sim.match.scenario import TeamSpec
+
+    teams = dict(scenario.teams)
+    for side, strategy in strategies.items():
+        teams[side] = TeamSpec(strategy, teams[side].colour)
+    return dataclasses.replace(scenario, teams=teams)
 
 
 def play_job(job: Job) -> Record:

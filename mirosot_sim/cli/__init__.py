@@ -1,4 +1,4 @@
-"""The ``mirosot-sim`` command: ``run | serve | batch | plan | validate | bench``.
+"""The ``mirosot-sim`` command: ``run | serve | batch | compare | plan | validate | bench``.
 
 Each sub-command lives in its own module with ``register(subparsers)``; this module only wires
 them and turns bad input into one line on stderr and exit status 2 (never a traceback); a stop
@@ -18,7 +18,7 @@ from mirosot_sim.cli.signals import EXIT_CLOSED_STDOUT, silence_stdout, stop_sig
 from mirosot_sim.errors import InputError, Interrupted
 
 #: Sub-command modules, in the order ``--help`` lists them.
-COMMANDS = ("run", "serve", "batch", "plan", "validate", "bench")
+COMMANDS = ("run", "serve", "batch", "compare", "plan", "validate", "bench")
 
 EXIT_OK = 0
 EXIT_FAILED = 1  # an expectation or a regression check failed
