@@ -104,16 +104,32 @@ def _estimate_table(doc: Mapping[str, Any]) -> str:
     ci = est.get("ci95") or [None, None]
     elo_ci = est["elo_ci95"]
     rows = [
-        ("goals_per_match", est["goals_per_match"], "change in goal difference (goals a match)",
-         f"{est['goals_per_match']:+.3f}, 95% {_fmt(ci[0], '+.3f')} to {_fmt(ci[1], '+.3f')}"),
-        ("elo", est["elo"], "Elo-like score of new over old",
-         f"{est['elo']:+.0f}, 95% {elo_ci[0]:+.0f} to {elo_ci[1]:+.0f}"),
+        (
+            "goals_per_match",
+            est["goals_per_match"],
+            "change in goal difference (goals a match)",
+            f"{est['goals_per_match']:+.3f}, 95% {_fmt(ci[0], '+.3f')} to {_fmt(ci[1], '+.3f')}",
+        ),
+        (
+            "elo",
+            est["elo"],
+            "Elo-like score of new over old",
+            f"{est['elo']:+.0f}, 95% {elo_ci[0]:+.0f} to {elo_ci[1]:+.0f}",
+        ),
         ("p_worse", est["p_worse"], "signed-rank p, new worse", f"{est['p_worse']:.3g}"),
         ("p_better", est["p_better"], "signed-rank p, new better", f"{est['p_better']:.3g}"),
-        ("min_detectable", est.get("min_detectable"), "smallest change these pairs could see",
-         _fmt(est.get("min_detectable"), ".2g")),
-        ("pairs", est["pairs"], "pairs in the figures",
-         f"{est['pairs']} ({est['pairs_worse']} worse, {est['pairs_better']} better)"),
+        (
+            "min_detectable",
+            est.get("min_detectable"),
+            "smallest change these pairs could see",
+            _fmt(est.get("min_detectable"), ".2g"),
+        ),
+        (
+            "pairs",
+            est["pairs"],
+            "pairs in the figures",
+            f"{est['pairs']} ({est['pairs_worse']} worse, {est['pairs_better']} better)",
+        ),
     ]
     body = "".join(
         f'<tr><td>{_e(label)}</td><td data-field="{field}" data-value="{_e(value)}">'
@@ -155,8 +171,8 @@ def _llr_chart(doc: Mapping[str, Any]) -> str:
     w, h, left, top = 480, 250, 56, 24
     plot_w, plot_h = w - left - 16, h - top - 40
     n = max(len(llr), 2)
-    lo = min([*llr, s["lower"]]) - 0.5
-    hi = max([*llr, s["upper"]]) + 0.5
+    lo = float(min([*llr, s["lower"]])) - 0.5
+    hi = float(max([*llr, s["upper"]])) + 0.5
 
     def x(i: float) -> float:
         return left + plot_w * (i - 1) / (n - 1)
@@ -191,8 +207,7 @@ def _llr_chart(doc: Mapping[str, Any]) -> str:
     if llr:
         points = " ".join(f"{x(i + 1):.1f},{y(v):.1f}" for i, v in enumerate(llr))
         body.append(
-            f'<polyline points="{points}" fill="none" stroke="{CURRENT_COLOUR}" '
-            'stroke-width="2"/>'
+            f'<polyline points="{points}" fill="none" stroke="{CURRENT_COLOUR}" stroke-width="2"/>'
         )
         for i, v in enumerate(llr):
             body.append(
@@ -210,7 +225,7 @@ def _pairs_chart(doc: Mapping[str, Any]) -> str:
     xs = [float(o["x"]) for o in pairs]
     w, h, left, top = 480, 250, 56, 24
     plot_w, plot_h = w - left - 16, h - top - 40
-    lo, hi = min([*xs, 0.0]) - 0.5, max([*xs, 0.0]) + 0.5
+    lo, hi = float(min([*xs, 0.0])) - 0.5, float(max([*xs, 0.0])) + 0.5
     step = plot_w / len(pairs)
 
     def y(v: float) -> float:
@@ -249,7 +264,11 @@ def _pairs_table(doc: Mapping[str, Any]) -> str:
             else f"{m['home']} v {m['away']}: failed ({m['error']})"
             for m in o["matches"]
         )
-        note = "failed: left out" if o["failed"] else ("after the decision" if o["after_decision"] else "")
+        note = (
+            "failed: left out"
+            if o["failed"]
+            else ("after the decision" if o["after_decision"] else "")
+        )
         x = "-" if o["failed"] else f"{o['x']:+.2f}"
         pn = "-" if o["failed"] else o["new"]["points"]
         po = "-" if o["failed"] else o["old"]["points"]

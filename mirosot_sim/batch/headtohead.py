@@ -29,6 +29,7 @@ change the verdict, so the same seeds give the same verdict for any ``--jobs`` a
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -118,6 +119,7 @@ def make_pairs(
 
     pairs: list[Pair] = []
     n, o = (NEW, new), (OLD, old)
+    sides: tuple[tuple[tuple[str, str], tuple[str, str]], ...]
     for seed in seeds:
         if not opponents:
             sides = ((n, o), (o, n))
@@ -237,7 +239,9 @@ def estimate(outcomes: Sequence[Mapping[str, Any]], alpha: float) -> dict[str, A
         se = _elo_slope(sn) * score_sd / math.sqrt(n)
     else:
         value = elo(sn) - elo(so)
-        per_pair = [_elo_slope(sn) * a - _elo_slope(so) * b for a, b in zip(s_new, s_old, strict=True)]
+        per_pair = [
+            _elo_slope(sn) * a - _elo_slope(so) * b for a, b in zip(s_new, s_old, strict=True)
+        ]
         se = mean_std(per_pair)[1] / math.sqrt(n)
         score = sn
     z = float(st.norm.ppf(0.975))
@@ -370,68 +374,33 @@ def run_compare(
     check_out_dir(out)
     entry = load_entry(scenario, config, duration_s)
     pairs = make_pairs(entry, seeds, new, old, opponents, config, duration_s)
-    if test is not None:
-        per_pair = len(pairs[0].jobs) if pairs else 2
-        pairs = pairs[: max(1, max_matches // per_pair)]
+    if test is not None and pairs:
+        pairs = pairs[: max(1, max_matches // len(pairs[0].jobs))]
     jobs = [j for p in pairs for j in p.jobs]
     results_path = out / RESULTS_NAME
     resumed = _resume_records(results_path, jobs) if resume else None
     kept = dict(resumed.kept) if resumed is not None else {}
-    for note in resumed.notes if resumed is not None else []:
-        if notes is not None:
+    if resumed is not None and notes is not None:
+        for note in resumed.notes:
             notes(note)
-    records: dict[tuple[str, int], Record] = dict(kept)
-    outcomes: list[dict[str, Any]] = []
-    stats_s = 0.0
-
-    def advance() -> None:
-        nonlocal stats_s
-        t0 = time.perf_counter()
-        while len(outcomes) < len(pairs):
-            pair = pairs[len(outcomes)]
-            if any(j.key not in records for j in pair.jobs):
-                break
-            outcome = pair_outcome(pair, [records[j.key] for j in pair.jobs])
-            used = test is None or test.decision == UNDECIDED
-            outcome["after_decision"] = not used
-            if used and test is not None and not outcome["failed"]:
-                test.add(float(outcome["x"]))
-                outcome["llr"] = test.llr
-            outcomes.append(outcome)
-        stats_s += time.perf_counter() - t0
-
-    def decided() -> bool:
-        return test is not None and test.decision != UNDECIDED
-
-    def to_play() -> Iterator[Job]:
-        for pair in pairs:
-            if decided():
-                return
-            for job in pair.jobs:
-                if job.key not in records:
-                    yield job
-
-    def status() -> str:
-        if test is None:
-            return f"{len(outcomes)} pairs"
-        return f"{test.n} pairs, LLR {test.llr:+.2f} ({test.lower:.2f}, {test.upper:.2f})"
-
-    advance()
-    todo = sum(1 for j in jobs if j.key not in records)
-    bar = Progress(todo, progress_stream, enabled=progress, every=progress_every, status=status)
-    played = 0
+    play = _Collector(pairs, dict(kept), test)
+    play.advance()
+    todo = sum(1 for j in jobs if j.key not in play.records)
+    bar = Progress(
+        todo, progress_stream, enabled=progress, every=progress_every, status=play.status
+    )
     try:
         writer = ResultsWriter(results_path, append=resume)
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror}", source=str(results_path)) from None
-    stream = executor.run(to_play())
+    stream = executor.run(play.to_play())
     try:
         for rec in stream:
             with signals_held():
                 writer.write(rec)
-                records[record_key(rec)] = rec
-            played += 1
-            advance()
+                play.records[record_key(rec)] = rec
+            play.played += 1
+            play.advance()
             bar.update(failed=rec["status"] == FAILED)
     finally:
         close = getattr(stream, "close", None)
@@ -439,16 +408,94 @@ def run_compare(
             close()
         bar.close()
         writer.close()
+    document = _document(entry, play, new, old, opponents, seeds, alpha, max_matches)
+    document.update(
+        backend=executor.describe(),
+        kept=len(kept),
+        wall_time_s=round(time.perf_counter() - wall0, 3),
+    )
+    document_path = out / DOCUMENT_NAME
+    write_text_atomic(document_path, json.dumps(document, indent=2, allow_nan=False) + "\n")
+    return CompareReport(
+        document=document,
+        records=play.records,
+        sprt=test,
+        worse=document["direction"] < 0,
+        played=play.played,
+        kept=len(kept),
+        results_path=results_path,
+        document_path=document_path,
+        notes=resumed.notes if resumed is not None else [],
+    )
+
+
+class _Collector:
+    """The pairs as their matches come in: each complete pair, in seed order, gets its figures
+    and goes to the test until it decides; ``stats_s`` is the time spent on the statistics."""
+
+    def __init__(
+        self, pairs: Sequence[Pair], records: dict[tuple[str, int], Record], test: Sprt | None
+    ) -> None:
+        self.pairs = pairs
+        self.records = records
+        self.test = test
+        self.outcomes: list[dict[str, Any]] = []
+        self.played = 0
+        self.stats_s = 0.0
+
+    def decided(self) -> bool:
+        return self.test is not None and self.test.decision != UNDECIDED
+
+    def advance(self) -> None:
+        t0 = time.perf_counter()
+        while len(self.outcomes) < len(self.pairs):
+            pair = self.pairs[len(self.outcomes)]
+            if any(j.key not in self.records for j in pair.jobs):
+                break
+            outcome = pair_outcome(pair, [self.records[j.key] for j in pair.jobs])
+            outcome["after_decision"] = self.decided()
+            if self.test is not None and not self.decided() and not outcome["failed"]:
+                self.test.add(float(outcome["x"]))
+                outcome["llr"] = self.test.llr
+            self.outcomes.append(outcome)
+        self.stats_s += time.perf_counter() - t0
+
+    def to_play(self) -> Iterator[Job]:
+        """The jobs not played yet, pair by pair, until the test decides."""
+        for pair in self.pairs:
+            if self.decided():
+                return
+            for job in pair.jobs:
+                if job.key not in self.records:
+                    yield job
+
+    def status(self) -> str:
+        if self.test is None:
+            return f"{len(self.outcomes)} pairs"
+        t = self.test
+        return f"{t.n} pairs, LLR {t.llr:+.2f} ({t.lower:.2f}, {t.upper:.2f})"
+
+
+def _document(
+    entry: ScenarioEntry,
+    play: _Collector,
+    new: str,
+    old: str,
+    opponents: Sequence[str],
+    seeds: range,
+    alpha: float,
+    max_matches: int,
+) -> dict[str, Any]:
     t0 = time.perf_counter()
+    test = play.test
+    outcomes = play.outcomes
     used = [o for o in outcomes if not o["after_decision"] and not o["failed"]]
     est = estimate(used, alpha)
     if test is not None:
         verdict, direction = sprt_verdict(test, max_matches, 2 * test.n)
     else:
         verdict, direction = fixed_verdict(est, alpha)
-    stats_s += time.perf_counter() - t0
-    failures = [m for o in outcomes for m in o["matches"] if m["status"] == FAILED]
-    wall = time.perf_counter() - wall0
+    stats_s = play.stats_s + time.perf_counter() - t0
     document: dict[str, Any] = {
         "kind": KIND,
         "version": VERSION,
@@ -460,18 +507,15 @@ def run_compare(
         "seeds": [seeds.start, seeds.stop],
         "design": "sprt" if test is not None else "fixed",
         "alpha": alpha,
-        "backend": executor.describe(),
         "matches": sum(len(o["matches"]) for o in outcomes),
-        "played": played,
-        "kept": len(kept),
-        "failures": len(failures),
+        "played": play.played,
+        "failures": sum(m["status"] == FAILED for o in outcomes for m in o["matches"]),
         "pairs": outcomes,
         "pairs_used": len(used),
         "totals": totals(used),
         "estimate": est,
         "verdict": verdict,
         "direction": direction,
-        "wall_time_s": round(wall, 3),
         "stats_time_s": round(stats_s, 4),
     }
     if test is not None:
@@ -487,21 +531,7 @@ def run_compare(
             "llr": list(test.history),
             "max_matches": max_matches,
         }
-    document_path = out / DOCUMENT_NAME
-    import json
-
-    write_text_atomic(document_path, json.dumps(document, indent=2, allow_nan=False) + "\n")
-    return CompareReport(
-        document=document,
-        records=records,
-        sprt=test,
-        worse=direction < 0,
-        played=played,
-        kept=len(kept),
-        results_path=results_path,
-        document_path=document_path,
-        notes=resumed.notes if resumed is not None else [],
-    )
+    return document
 
 
 def format_compare(doc: Mapping[str, Any], *, max_pairs: int = 40) -> str:
@@ -542,7 +572,8 @@ def format_compare(doc: Mapping[str, Any], *, max_pairs: int = 40) -> str:
         elo_ci = est["elo_ci95"]
         lines.append(
             f"  estimate: {est['goals_per_match']:+.2f} goals a match{interval}; Elo-like "
-            f"{est['elo']:+.0f} (95% {elo_ci[0]:+.0f} to {elo_ci[1]:+.0f}) over {est['pairs']} pairs"
+            f"{est['elo']:+.0f} (95% {elo_ci[0]:+.0f} to {elo_ci[1]:+.0f}) over "
+            f"{est['pairs']} pairs"
         )
     if "sprt" in doc:
         s = doc["sprt"]

@@ -82,10 +82,7 @@ def signed_rank_less(changes: Sequence[float]) -> SignedRank | None:
     if d.size == 0:
         return None
     worse, better = int(np.sum(d < 0)), int(np.sum(d > 0))
-    if worse + better == 0:
-        p = 1.0
-    else:
-        p = float(p_values(d[None, :])[0])
+    p = 1.0 if worse + better == 0 else float(p_values(d[None, :])[0])
     return SignedRank(d.size, float(d.mean()), hodges_lehmann(d), worse, better, p)
 
 
@@ -103,7 +100,10 @@ def reference_p_values(rows: _FloatArray) -> _FloatArray:
 
 def _has_ties_or_zeros(rows: _FloatArray) -> np.ndarray[Any, np.dtype[np.bool_]]:
     a = np.sort(np.abs(rows), axis=1)
-    return np.any(a == 0, axis=1) | np.any(a[:, 1:] == a[:, :-1], axis=1)
+    found: np.ndarray[Any, np.dtype[np.bool_]] = np.any(a == 0, axis=1) | np.any(
+        a[:, 1:] == a[:, :-1], axis=1
+    )
+    return found
 
 
 def p_values(rows: _FloatArray) -> _FloatArray:
@@ -141,8 +141,9 @@ def p_values(rows: _FloatArray) -> _FloatArray:
 def spread_of(changes: Sequence[float]) -> _FloatArray:
     """The per-seed changes less their Hodges-Lehmann centre: what a change to come would
     scatter like, with no drop."""
-    d = np.asarray(changes, dtype=float)
-    return d - hodges_lehmann(d)
+    d: _FloatArray = np.asarray(changes, dtype=float)
+    centred: _FloatArray = d - hodges_lehmann(d)
+    return centred
 
 
 def seed_to_seed_spread(base: Sequence[float], cur: Sequence[float]) -> _FloatArray:

@@ -21,12 +21,16 @@ by zero. Wald's bounds from the error rates asked for::
     lower = ln(beta / (1 - alpha))      (accept D0),
     upper = ln((1 - beta) / alpha)      (accept D1);
 
-with ``alpha = beta = 0.05`` they are -2.944 and +2.944. No decision is taken before ``MIN_PAIRS`` pairs (the spread of fewer says too little). Worked
-example: ``D0 = 0``, ``D1 = -0.5``, ``--alpha 0.05 --beta 0.05``; after 16 pairs whose ``x``
+with ``alpha = beta = 0.05`` they are -2.944 and +2.944. No decision is taken before
+``MIN_PAIRS`` pairs (the spread of fewer says too little).
+
+Worked example: ``D0 = 0``, ``D1 = -0.5``, ``--alpha 0.05 --beta 0.05``; after 16 pairs whose ``x``
 average -1.0 with a mean square about that of 1.0, ``var0 = 1.0 + 1.0^2 = 2.0`` and ``var1 =
 1.0 + 0.5^2 = 1.25``, so LLR = 8 ln 1.6 = 3.76: above 2.944, D1 is accepted, the new team is
-worse by half a goal or more. :class:`Sprt` does this pair by pair; :func:`simulate` runs many tests on simulated pairs
-at once (NumPy), for the error rates (``tests/batch/test_sprt.py``).
+worse by half a goal or more.
+
+:class:`Sprt` does this pair by pair; :func:`simulate` runs many tests on simulated pairs at once
+(NumPy), for the error rates (``tests/batch/test_sprt.py``).
 """
 
 from __future__ import annotations

@@ -45,8 +45,7 @@ def register(sub: Any) -> None:
         action="append",
         default=[],
         metavar="STRATEGY",
-        help="play a gauntlet: new and old each meet this opponent on the same seeds "
-        "(repeatable)",
+        help="play a gauntlet: new and old each meet this opponent on the same seeds (repeatable)",
     )
     p.add_argument(
         "--seeds",
@@ -82,7 +81,10 @@ def register(sub: Any) -> None:
         help=f"the SPRT stops undecided after this many matches (default {DEFAULT_MAX_MATCHES})",
     )
     p.add_argument(
-        "--jobs", type=number("--jobs", whole=True, lo=1), default=None, metavar="N",
+        "--jobs",
+        type=number("--jobs", whole=True, lo=1),
+        default=None,
+        metavar="N",
         help="worker processes (local; default: the CPUs available) or Ray tasks in flight",
     )
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="(default local)")
@@ -96,8 +98,9 @@ def register(sub: Any) -> None:
     p.add_argument(
         "--resume", action="store_true", help="keep the matches already in OUT/results.jsonl"
     )
-    p.add_argument("--config", action="append", default=[], metavar="FILE",
-                   help="config override file(s)")
+    p.add_argument(
+        "--config", action="append", default=[], metavar="FILE", help="config override file(s)"
+    )
     p.add_argument(
         "--duration",
         type=number("--duration", lo=0.0, lo_open=True),
