@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import math
+import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -393,6 +394,8 @@ def run_compare(
         writer = ResultsWriter(results_path, append=resume)
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror}", source=str(results_path)) from None
+    # SciPy (the figures' tests) is imported while the first matches play, not after them
+    threading.Thread(target=_import_scipy, name="import-scipy", daemon=True).start()
     stream = executor.run(play.to_play())
     try:
         for rec in stream:
@@ -427,6 +430,13 @@ def run_compare(
         document_path=document_path,
         notes=resumed.notes if resumed is not None else [],
     )
+
+
+def _import_scipy() -> None:
+    try:
+        scipy_stats()
+    except InputError:  # said again, with the hint, where the figures need it
+        pass
 
 
 class _Collector:
