@@ -29,6 +29,7 @@ change the verdict, so the same seeds give the same verdict for any ``--jobs`` a
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import threading
@@ -433,10 +434,8 @@ def run_compare(
 
 
 def _import_scipy() -> None:
-    try:
+    with contextlib.suppress(InputError):  # said again, with the hint, where figures need it
         scipy_stats()
-    except InputError:  # said again, with the hint, where the figures need it
-        pass
 
 
 class _Collector:
