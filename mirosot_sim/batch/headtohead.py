@@ -247,6 +247,7 @@ def estimate(outcomes: Sequence[Mapping[str, Any]], alpha: float) -> dict[str, A
         se = mean_std(per_pair)[1] / math.sqrt(n)
         score = sn
     z = float(st.norm.ppf(0.975))
+    value = 0.0 if abs(value) < 1e-9 else value  # equal teams: +0, not -0
     worse = signed_rank.signed_rank_less(xs)
     better = signed_rank.signed_rank_less([-v for v in xs])
     assert worse is not None and better is not None

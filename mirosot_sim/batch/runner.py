@@ -212,9 +212,11 @@ def run_batch(
     progress_stream: TextIO | None = None,
     progress: bool | None = None,
     notes: Callable[[str], None] | None = None,
+    progress_every: int | None = None,
 ) -> BatchReport:
     """Play ``scenarios`` x ``seeds``; see the module docstring. ``progress``: draw the bar
-    (None: when ``progress_stream``, default stderr, is a terminal); ``notes``: called with
+    (None: when ``progress_stream``, default stderr, is a terminal; else a plain line per
+    ``progress_every`` matches when that is set); ``notes``: called with
     each remark on resumed results (what changed) before any match is played.
 
     Interrupted (``KeyboardInterrupt``, or :class:`~mirosot_sim.errors.Interrupted` for a
@@ -238,7 +240,7 @@ def run_batch(
         writer = ResultsWriter(results_path, append=resume)
     except OSError as exc:
         raise InputError(f"cannot write: {exc.strerror}", source=str(results_path)) from None
-    bar = Progress(len(todo), progress_stream, enabled=progress)
+    bar = Progress(len(todo), progress_stream, enabled=progress, every=progress_every)
     summary_path = out / SUMMARY_NAME
     info: dict[str, Any] = {
         "seeds": [seeds.start, seeds.stop],

@@ -123,6 +123,13 @@ def register(sub: Any) -> None:
         help="re-play these matches with the recorder into videos/ beside the report and link "
         "them (default none; needs the render extra)",
     )
+    p.add_argument(
+        "--progress-every",
+        type=number("--progress-every", whole=True, lo=1),
+        default=10,
+        metavar="N",
+        help="when stderr is not a terminal, a progress line per N matches (default 10)",
+    )
     p.set_defaults(func=run)
 
 
@@ -179,6 +186,7 @@ def run(args: argparse.Namespace) -> int:
         duration_s=args.duration,
         resume=args.resume,
         notes=lambda text: print(f"mirosot-sim: {text}", file=sys.stderr),
+        progress_every=args.progress_every,
     )
     info = report.summary["batch"]
     resumed = f", {report.kept} kept from {report.results_path}" if args.resume else ""

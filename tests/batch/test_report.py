@@ -141,6 +141,10 @@ def check_against(figures: Figures, doc: dict[str, Any], side: str) -> None:
         assert dots == {m["seed"]: m["goals_for"] - m["goals_against"] for m in played}
 
 
+def text_of(path: Path) -> str:
+    return path.read_text(encoding="utf-8")
+
+
 def test_the_figures_are_summary_jsons(tmp_path: Path) -> None:
     data, base_doc, cur_doc = report_data()
     summary_path = tmp_path / "summary.json"
@@ -155,6 +159,11 @@ def test_the_figures_are_summary_jsons(tmp_path: Path) -> None:
     assert float(attack["goal_difference"]) == pytest.approx(-0.1)
     assert float(attack["pass_rate"]) == pytest.approx(0.5)
     assert figures.verdicts == {"attack": "regressed", "hold": "ok"}  # 1 of 10 failed: p = 0.5
+    # the ok badge says what it means: nothing found, and what could have been
+    assert "no regression found (this run could have seen a drop of " in text_of(out)
+    assert ">seed</text>" in text_of(out) and ">goals</text>" in text_of(out)  # axis labels
+    events = {k[2] for k in figures.cells if k[:2] == ("hold", "current")}
+    assert {"penalty_per_match", "free_ball_per_match"} <= events
     assert "videos/hold-seed3.mp4" in figures.links
     text = out.read_text(encoding="utf-8")
     assert "RuntimeError: deliberate &lt;failure&gt; &amp; more" in text  # the failed match
