@@ -123,6 +123,12 @@ def register(sub: Any) -> None:
         help="re-play these matches with the recorder into videos/ beside the report and link "
         "them (default none; needs the render extra)",
     )
+    add_progress_every(p)
+    p.set_defaults(func=run)
+
+
+def add_progress_every(p: Any) -> None:
+    """``--progress-every N``: the plain progress lines when stderr is not a terminal."""
     p.add_argument(
         "--progress-every",
         type=number("--progress-every", whole=True, lo=1),
@@ -130,7 +136,6 @@ def register(sub: Any) -> None:
         metavar="N",
         help="when stderr is not a terminal, a progress line per N matches (default 10)",
     )
-    p.set_defaults(func=run)
 
 
 def _seeds(text: str) -> range:

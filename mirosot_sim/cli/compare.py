@@ -21,6 +21,8 @@ import sys
 from typing import Any
 
 from mirosot_sim.cli.argtypes import number
+from mirosot_sim.cli.batch import _seeds as seeds_arg
+from mirosot_sim.cli.batch import add_progress_every
 from mirosot_sim.errors import InputError
 
 SOURCE = "<command line>"
@@ -49,7 +51,7 @@ def register(sub: Any) -> None:
     )
     p.add_argument(
         "--seeds",
-        type=_seeds,
+        type=seeds_arg,
         default=None,
         metavar="A:B",
         help="seeds A to B-1 (default 0:10; with --sprt the seeds it may draw on, from 0)",
@@ -109,23 +111,8 @@ def register(sub: Any) -> None:
     )
     p.add_argument("--json", action="store_true", help="print compare.json instead of the text")
     p.add_argument("--report", metavar="FILE.html", help="write a self-contained HTML report")
-    p.add_argument(
-        "--progress-every",
-        type=number("--progress-every", whole=True, lo=1),
-        default=10,
-        metavar="N",
-        help="when stderr is not a terminal, a progress line per N matches (default 10)",
-    )
+    add_progress_every(p)
     p.set_defaults(func=run)
-
-
-def _seeds(text: str) -> range:
-    from mirosot_sim.batch.jobs import parse_seeds
-
-    try:
-        return parse_seeds(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _hypotheses(text: str) -> tuple[float, float]:
