@@ -252,7 +252,7 @@ def estimate(outcomes: Sequence[Mapping[str, Any]], alpha: float) -> dict[str, A
     better = signed_rank.signed_rank_less([-v for v in xs])
     assert worse is not None and better is not None
     spread = signed_rank.spread_of(xs)
-    mde = signed_rank.min_detectable_drop(spread, n, alpha) if any(spread) else None
+    mde = signed_rank.min_detectable_drop(spread, n, alpha)
     return {
         "pairs": n,
         "goals_per_match": mean,
@@ -290,10 +290,16 @@ def fixed_verdict(est: Mapping[str, Any], alpha: float) -> tuple[str, int]:
             1,
         )
     mde = est.get("min_detectable")
-    reach = f"larger than {mde:.2g} " if mde is not None else ""
+    if mde is None:
+        need = signed_rank.fewest_seeds(alpha)
+        return (
+            f"no difference found ({est['pairs']} pairs are too few to find one at alpha "
+            f"{alpha:g}: the signed-rank test needs {need})",
+            0,
+        )
     return (
-        f"no difference {reach}found (goals a match, {est['pairs']} pairs, 80 % power at "
-        f"alpha {alpha:g})",
+        f"no difference larger than {mde:.2g} goals a match found ({est['pairs']} pairs, 80 % "
+        f"power at alpha {alpha:g})",
         0,
     )
 

@@ -229,3 +229,31 @@ def test_the_report_draws_the_bounds_and_every_pair() -> None:
     assert html.count("data-llr=") == 3 and html.count("data-bound=") == 3
     assert html.count('data-x="0"') == 3 and ">pairs<" in html and ">LLR<" in html
     assert "<script" not in html and 'data-verdict="none"' in html
+
+
+def _outcome(x: float, seed: int) -> dict[str, Any]:
+    score = 0.0 if x < 0 else (1.0 if x > 0 else 0.5)
+    team = {"matches": 2, "score": score}
+    other = {"matches": 2, "score": 1.0 - score}
+    return {"x": x, "opponent": None, "seed": seed, "new": team, "old": other}
+
+
+def test_the_fixed_design_says_worse_better_or_what_it_could_see() -> None:
+    from mirosot_sim.batch.headtohead import estimate, fixed_verdict
+
+    worse = estimate(
+        [_outcome(v, i) for i, v in enumerate([-1, -2, -1, -0.5, -1, -3, -1, 0])], 0.05
+    )
+    text, direction = fixed_verdict(worse, 0.05)
+    assert direction == -1 and text.startswith("new is worse by 1.19 +- ")
+    assert worse["p_worse"] == pytest.approx(1 / 128) and worse["elo"] < -300
+    better = estimate([_outcome(-v, i) for i, v in enumerate([-1, -2, -1, -1, -1, -3])], 0.05)
+    assert fixed_verdict(better, 0.05)[1] == 1
+    even = estimate(
+        [_outcome(v, i) for i, v in enumerate([0.5, -0.5, 0, 1, -1, 0, 0.5, -0.5])], 0.05
+    )
+    text, direction = fixed_verdict(even, 0.05)
+    assert direction == 0 and text.startswith("no difference larger than ")
+    assert even["ci95"][0] < 0 < even["ci95"][1] and even["elo"] == pytest.approx(0.0)
+    few = estimate([_outcome(0, i) for i in range(3)], 0.05)
+    assert "too few" in fixed_verdict(few, 0.05)[0]
