@@ -10,8 +10,11 @@
 
 Modules: :mod:`.jobs` (what to play), :mod:`.worker` (one match in a worker), :mod:`.executors`
 (local processes) and :mod:`.ray_backend` (Ray tasks), :mod:`.results` (results.jsonl),
-:mod:`.summary` (per-scenario figures), :mod:`.baseline` and :mod:`.stats` (regression check),
-:mod:`.progress` (the bar), :mod:`.runner` (all of it together). Simulated time in s, wall time
+:mod:`.summary` (per-scenario figures), :mod:`.baseline`, :mod:`.stats` and :mod:`.signed_rank`
+(regression check), :mod:`.progress` (the bar), :mod:`.runner` (all of it together),
+:mod:`.report` (the HTML report); ``mirosot-sim compare``: :mod:`.headtohead` (pairs with the
+sides swapped, their figures, the run), :mod:`.sprt` (the sequential test) and
+:mod:`.compare_report`. Simulated time in s, wall time
 in s, plan time in ms.
 """
 

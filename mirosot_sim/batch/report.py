@@ -6,9 +6,12 @@ browser and can be mailed or archived as it is. At the top: the command line, th
 of its scenario and config files and ``--duration``, as results.jsonl has it) and its strategies'
 source hash (the ``.py`` files of each strategy's package). Then per scenario:
 
-- the verdict against the baseline (regressed, with the metrics; ok; or no baseline);
+- the verdict against the baseline (regressed, with the metrics; or ``no regression found (this
+  run could have seen a drop of 1.1 goals)``, the goal-difference drop its test finds with 80 %
+  probability; or no baseline);
 - a table of the figures (matches, failures, W/D/L, goal difference mean and sd, expectation pass
-  rate with its 95 % Wilson interval), baseline beside current;
+  rate with its 95 % Wilson interval), baseline beside current, and this run's penalties and free
+  balls per match (a baseline file holds no events);
 - a chart of the pass rate with its interval, baseline above current;
 - the per-seed goal difference as paired dots: baseline and current of one seed side by side,
   joined by a line that is red when the seed got worse and green when it got better;
