@@ -67,6 +67,8 @@ DEFAULT_ALPHA = 0.05
 #: Matches an SPRT plays at most unless ``--max-matches`` says otherwise.
 DEFAULT_MAX_MATCHES = 1000
 NEW, OLD, OPPONENT = "new", "old", "opponent"
+#: No further match is given once this many have failed (their pairs are left out anyway).
+STOP_AFTER_FAILED = 6
 
 
 @dataclass(frozen=True, slots=True)
@@ -411,8 +413,15 @@ def run_compare(
                 writer.write(rec)
                 play.records[record_key(rec)] = rec
             play.played += 1
+            play.failed += rec["status"] == FAILED
             play.advance()
             bar.update(failed=rec["status"] == FAILED)
+    except KeyboardInterrupt as exc:
+        exc.add_note(
+            f"compare stopped: {play.played} matches played this time are in {results_path}; "
+            "--resume continues"
+        )
+        raise
     finally:
         close = getattr(stream, "close", None)
         if close is not None:
@@ -457,6 +466,7 @@ class _Collector:
         self.test = test
         self.outcomes: list[dict[str, Any]] = []
         self.played = 0
+        self.failed = 0
         self.stats_s = 0.0
 
     def decided(self) -> bool:
@@ -477,9 +487,10 @@ class _Collector:
         self.stats_s += time.perf_counter() - t0
 
     def to_play(self) -> Iterator[Job]:
-        """The jobs not played yet, pair by pair, until the test decides."""
+        """The jobs not played yet, pair by pair, until the test decides (or STOP_AFTER_FAILED
+        matches failed: a strategy that raises would fail the rest too)."""
         for pair in self.pairs:
-            if self.decided():
+            if self.decided() or self.failed >= STOP_AFTER_FAILED:
                 return
             for job in pair.jobs:
                 if job.key not in self.records:

@@ -26,6 +26,8 @@ from mirosot_sim.cli.batch import add_progress_every
 from mirosot_sim.errors import InputError
 
 SOURCE = "<command line>"
+#: Failed matches listed one by one.
+MAX_FAILURES_LISTED = 5
 
 
 def register(sub: Any) -> None:
@@ -197,6 +199,11 @@ def run(args: argparse.Namespace) -> int:
         write_compare_report(args.report, doc, ["mirosot-sim", *sys.argv[1:]])
         if not args.json:
             print(f"report: {args.report}")
+    failed = [m for o in doc["pairs"] for m in o["matches"] if m["status"] == "failed"]
+    for m in failed[:MAX_FAILURES_LISTED]:
+        print(f"FAILED seed {m['seed']} {m['home']} v {m['away']}: {m['error']}")
+    if len(failed) > MAX_FAILURES_LISTED:
+        print(f"... and {len(failed) - MAX_FAILURES_LISTED} more failed matches")
     if doc["failures"]:
         print(f"mirosot-sim: {doc['failures']} match(es) failed", file=sys.stderr)
     return 1 if report.worse or doc["failures"] else 0
