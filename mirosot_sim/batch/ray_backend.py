@@ -34,7 +34,7 @@ import logging
 import signal
 import socket
 import threading
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sized
 from typing import Any
 
 from mirosot_sim.batch.jobs import Job
@@ -141,19 +141,31 @@ class RayExecutor:
                 signal.signal(signum, handler)
         return True
 
-    def run(self, jobs: Sequence[Job]) -> Iterator[Record]:
+    def run(self, jobs: Iterable[Job]) -> Iterator[Record]:
+        """Jobs are taken from ``jobs`` as tasks finish (at most ``max_in_flight`` at once), so
+        a lazy iterable can stop giving jobs once its caller knows enough."""
         ray = import_ray()
         started_here = self._init(ray)
         in_flight: dict[Any, Job] = {}
         tried_again: set[tuple[str, int]] = set()
         try:
             task = ray.remote(num_cpus=1, max_retries=0)(play_job)
-            queue = list(reversed(jobs))
-            cap = self.max_in_flight or len(jobs)
-            while queue or in_flight:
-                while queue and len(in_flight) < cap:
-                    job = queue.pop()
+            queue = iter(jobs)
+            if isinstance(jobs, Sized):
+                cap = self.max_in_flight or max(1, len(jobs))
+            else:
+                cap = self.max_in_flight or 2 * int(ray.cluster_resources().get("CPU", 1))
+            again: list[Job] = []  # jobs whose worker died, tried once more before new ones
+            more = True
+            while more or again or in_flight:
+                while (more or again) and len(in_flight) < cap:
+                    job = again.pop() if again else next(queue, None)
+                    if job is None:
+                        more = False
+                        break
                     in_flight[task.remote(job)] = job
+                if not in_flight:
+                    break
                 # a timeout, so that a stop signal's handler gets to run in between
                 done, _ = ray.wait(list(in_flight), num_returns=1, timeout=POLL_S)
                 for ref in done:
@@ -163,7 +175,7 @@ class RayExecutor:
                     except Exception as exc:  # the task's worker died, or Ray failed it
                         if job.key not in tried_again:  # once more, as the local backend does
                             tried_again.add(job.key)
-                            queue.append(job)
+                            again.append(job)
                             continue
                         text = str(exc).strip().splitlines()
                         detail = text[0] if text else ""

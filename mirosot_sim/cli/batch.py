@@ -130,7 +130,19 @@ def register(sub: Any) -> None:
         help="re-play these matches into HTML replays in replays/ beside the report and link "
         "them (default none)",
     )
+    add_progress_every(p)
     p.set_defaults(func=run)
+
+
+def add_progress_every(p: Any) -> None:
+    """``--progress-every N``: the plain progress lines when stderr is not a terminal."""
+    p.add_argument(
+        "--progress-every",
+        type=number("--progress-every", whole=True, lo=1),
+        default=10,
+        metavar="N",
+        help="when stderr is not a terminal, a progress line per N matches (default 10)",
+    )
 
 
 def _seeds(text: str) -> range:
@@ -185,6 +197,7 @@ def run(args: argparse.Namespace) -> int:
         duration_s=args.duration,
         resume=args.resume,
         notes=lambda text: print(f"mirosot-sim: {text}", file=sys.stderr),
+        progress_every=args.progress_every,
     )
     info = report.summary["batch"]
     resumed = f", {report.kept} kept from {report.results_path}" if args.resume else ""
