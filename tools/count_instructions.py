@@ -4,8 +4,8 @@ does not move (docs/design.md, "Showing a refactor left play unchanged").
     python tools/count_instructions.py [--scenario kickoff_3v3.yaml] [--seed 1] [--duration 5]
 
 Prints one JSON object: the instructions of the whole process (Python's start and the imports
-included), of the same process with a zero-length match (the set-up), their difference (the
-match's ticks) and that per camera tick. Needs ``valgrind`` on PATH.
+included), of the same process playing one camera tick (the set-up), their difference (the
+match's other ticks) and that per camera tick. Needs ``valgrind`` on PATH.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import tempfile
 from pathlib import Path
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+ONE_TICK_S = 1.0 / 60.0  # the default camera rate's tick
 PLAY = (
     "import sys\n"
     "from mirosot_sim.match.loop import Match\n"
@@ -70,7 +71,8 @@ def main(argv: list[str] | None = None) -> int:
     if not scenario.is_file():
         scenario = SCENARIOS / args.scenario
     total, ticks = count(scenario, args.seed, args.duration)
-    setup, _ = count(scenario, args.seed, 0.0)
+    # the set-up: the same process playing one camera tick (a match lasts more than 0 s)
+    setup, setup_ticks = count(scenario, args.seed, ONE_TICK_S)
     print(
         json.dumps(
             {
@@ -82,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
                 "instructions": total,
                 "setup_instructions": setup,
                 "match_instructions": total - setup,
-                "instructions_per_tick": round((total - setup) / max(ticks, 1)),
+                "instructions_per_tick": round((total - setup) / max(ticks - setup_ticks, 1)),
             }
         )
     )
