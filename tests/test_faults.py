@@ -129,7 +129,15 @@ class Env:
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
+            preexec_fn=_default_stop_signals,
         )
+
+
+def _default_stop_signals() -> None:
+    """In the child: the stop signals as a terminal gives them (a test runner started in the
+    background has SIGINT ignored, which the command rightly keeps ignoring)."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
 
 
 @pytest.fixture
