@@ -179,6 +179,31 @@ def test_four_attackers_in_the_opponents_penalty_area_give_a_goal_kick() -> None
     )
 
 
+def test_under_vssreferees_preset_a_crowded_penalty_area_is_called_after_its_timer() -> None:
+    """VSSReferee times its five-defenders and four-attackers checks as its goal-area ones."""
+    preset = (ROOT / "configs" / "vssreferee.yaml").read_text()
+    config = config_with(preset + "\nleague: middle\n")
+    assert config.rules.area_foul_delay_s == 2.0 and config.rules.penalty_area_defenders == 4
+    spots = [(-1.05, 0.0), (-0.80, 0.30), (-0.80, -0.30), (-0.85, 0.10), (-0.85, -0.12)]
+    poses = {f"home{i + 1}": (x, y, 0.0) for i, (x, y) in enumerate(spots)}
+    poses |= {f"away{i + 1}": (0.5, 0.3 * i - 0.6, math.pi) for i in range(5)}
+    referee = Referee.from_config(config)
+    referee.initial_kickoff(0.0)
+    assert referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=1.5)) is None  # crowded since
+    assert referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=3.0)) is None
+    assert referee.observe(snapshot(poses, ball=(-0.6, 0.2), t_s=3.2)) is None  # a break
+    assert referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=3.4)) is None  # crowded again
+    assert referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=5.3)) is None
+    decision = referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=5.4))
+    assert decision is not None
+    (event,) = decision.events
+    assert (event.kind, event.team, event.detail["reason"]) == (
+        "penalty",
+        AWAY,
+        "defenders_in_penalty_area",
+    )
+
+
 def test_the_small_league_has_no_penalty_area_law() -> None:
     referee = _referee("small")
     poses = {f"home{i + 1}": (-0.55, 0.25 * i - 0.25, 0.0) for i in range(3)}

@@ -42,8 +42,8 @@ Timing and placement options of ``rules`` (their defaults are the laws above; th
 ``configs/vssreferee.yaml`` sets them as the league's referee program, VSSReferee, judges):
 
 - ``area_fouls_need_ball``: laws 3 and 4 only while the ball is in that goal area too;
-- ``area_foul_delay_s``: laws 3 and 4 only once their condition has held that long without a
-  break (the timer of each team and area restarts whenever it does not hold);
+- ``area_foul_delay_s``: laws 3 and 4 (and 3b, 4b) only once their condition has held that long
+  without a break (the timer of each team and area restarts whenever it does not hold);
 - ``stalemate_speed_mps`` (> 0): law 5's window restarts whenever the ball is faster than this,
   instead of when it leaves the circle;
 - ``stalemate_in_goal_area: penalty``: law 5 in a goal area is a penalty kick for the attackers
@@ -135,6 +135,8 @@ class Referee:
         # since when each count of _count_in_areas (home_own, away_own, home_opp, away_opp) has
         # been a crowding (rules.area_foul_delay_s)
         self._area_since_s: dict[int, float] = {}
+        # since when each crowding of laws 3b and 4b ("defenders"/"attackers", the area's side)
+        self._penalty_area_since_s: dict[tuple[str, int], float] = {}
         self._stalemate_due_s = rules.stalemate_s - TIME_TOLERANCE_S
         self._keeper_due_s = GOALKEEPER_CLEAR_S - TIME_TOLERANCE_S
         self._scan_areas = rules.penalty_kick or rules.goal_kick
@@ -300,6 +302,7 @@ class Referee:
         """3b, 4b: too many robots of a team in the penalty area the ball is in."""
         front, half_width = self._big_front_x, self._big_half_width
         if not (abs(bx) >= front and abs(by) <= half_width):
+            self._penalty_area_since_s.clear()
             return None
         side = 1 if bx > 0.0 else -1
         defender = self.defending_team(side)
@@ -312,11 +315,27 @@ class Referee:
                     own += 1
                 else:
                     opp += 1
-        if self._max_defenders and own > self._max_defenders:
+        if self._held(
+            ("defenders", side), bool(self._max_defenders) and own > self._max_defenders, t
+        ):
             return self._penalty(t, other_team(defender), "defenders_in_penalty_area")
-        if self._max_attackers and opp > self._max_attackers:
+        if self._held(
+            ("attackers", side), bool(self._max_attackers) and opp > self._max_attackers, t
+        ):
             return self._goal_kick(t, defender, "attackers_in_penalty_area")
         return None
+
+    def _held(self, key: tuple[str, int], crowded: bool, t: float) -> bool:
+        """Whether the penalty-area crowding ``key`` has held for ``rules.area_foul_delay_s``
+        without a break (at once when the delay is 0)."""
+        delay = self.rules.area_foul_delay_s
+        if not crowded:
+            self._penalty_area_since_s.pop(key, None)
+            return False
+        if delay <= 0.0:
+            return True
+        since = self._penalty_area_since_s.setdefault(key, t)
+        return t - since >= delay - TIME_TOLERANCE_S
 
     def _timed_crowding(
         self, t: float, area: int, counts: tuple[int, int, int, int]
@@ -433,6 +452,7 @@ class Referee:
         """Start the grace period and the rule timers from a placed ball."""
         self._grace_until_s = t_s + RESTART_GRACE_S
         self._area_since_s.clear()
+        self._penalty_area_since_s.clear()
         self._anchor, self._anchor_t_s = placement.ball, t_s
         self._ball_area, self._ball_area_since_s = self.field.in_goal_area(*placement.ball), t_s
 
