@@ -12,6 +12,8 @@ NEED_PROTOBUF = [
     "test_net_cli.py",
     "test_net_bench.py",
     "test_net_hostile.py",
+    "test_net_vssreferee.py",
+    "test_net_middle.py",
 ]
 
 collect_ignore = NEED_PROTOBUF if importlib.util.find_spec("google.protobuf") is None else []

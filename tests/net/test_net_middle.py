@@ -13,7 +13,6 @@ import vssreferee_formations_5v5 as vss5
 from harness import play
 from wire import BLUE, FOUL, FOUL_NAME, YELLOW, Client
 
-from mirosot_sim.config import parse_yaml
 from mirosot_sim.match.formations import Placement, own_side
 from mirosot_sim.match.referee import Referee
 from mirosot_sim.match.scenario import load_scenario
@@ -30,8 +29,8 @@ ALL_STOP = {n: (0.0, 0.0) for n in range(5)}
 
 
 def _middle_referee() -> Referee:
+    """The referee of configs/vssreferee.yaml with ``league: middle``."""
     preset = VSSREFEREE.read_text()
-    parse_yaml(preset, str(VSSREFEREE))  # the preset as shipped, with the league on top
     return Referee.from_config(config_with(preset + "\nleague: middle\n"))
 
 
@@ -153,3 +152,35 @@ def test_the_mirosot_laws_refuse_them_where_the_programs_differ_in_5v5() -> None
     assert len(free_balls) == 8 and len(problems) == 10  # goal and penalty kicks are legal
     for (_, _, _, team), found in free_balls.items():
         assert found == [f"{team}2 nearer the ball than 0.29 m"]
+
+
+def test_both_teams_placing_vssreferees_5v5_kickoff_stand_where_it_puts_them() -> None:
+    home = vss5.kickoff(left=True, taking=True)  # home is blue, defends -x and kicks off
+    home[4] = (home[4][0], home[4][1], 90.0)  # one robot facing +y: 90 degrees on the wire
+    away = vss5.kickoff(left=False, taking=False)
+
+    def answer(client: Client, env: Any, k: int) -> None:
+        if client.fouls:
+            client.send_placement(BLUE, home)  # on every frame, as such software does
+            client.send_placement(YELLOW, away)
+        client.send_wheels(False, ALL_STOP)
+        client.send_wheels(True, ALL_STOP)
+
+    match = load_scenario(KICKOFF_5V5, config_overrides=(VSSREFEREE,))
+    options = ServeOptions(remote=("home", "away"), lockstep=True)
+    played = play(match, options, answer, duration_s=0.5)
+    placements = [e for e in played.outcome.result.events if e["kind"] == "placement"]
+    assert [(e["team"], e["source"], e["reason"]) for e in placements] == [
+        ("home", "team", "legal"),
+        ("away", "team", "legal"),
+    ]
+    last = played.frames[-1].frame
+    assert len(last.robots_blue) == len(last.robots_yellow) == 5
+    for robots, formation in ((last.robots_blue, home), (last.robots_yellow, away)):
+        for r in robots:
+            x, y, degrees = formation[r.robot_id]
+            assert (r.x, r.y) == pytest.approx((x, y), abs=2e-3), r.robot_id
+            assert math.cos(r.orientation - math.radians(degrees)) == pytest.approx(1.0, abs=1e-4)
+    assert last.robots_blue[0].x == pytest.approx(-1.1, abs=2e-3)  # its keeper on the goal line
+    assert last.robots_blue[4].orientation == pytest.approx(math.pi / 2, abs=1e-3)
+    assert played.outcome.network["ignored"]["placement_refused"] == 0
