@@ -1,7 +1,8 @@
-# The rules as the league's referee program, VSSReferee, judges them (3v3, and 5v5 with `league: middle`), for `mirosot-sim run`
-# and `mirosot-sim serve` (--config configs/vssreferee.yaml; with a FIRASim-like robot add
-# --config configs/firasim-vss.yaml). Everything not set here stays the MiroSot laws of
-# configs/default.yaml. What VSSReferee does and what still differs: docs/network.md.
+# The rules as the league's referee program, VSSReferee, judges them (3v3, and 5v5 with
+# `league: middle`), for `mirosot-sim run` and `mirosot-sim serve` (--config
+# configs/vssreferee.yaml; with a FIRASim-like robot add --config configs/firasim-vss.yaml).
+# Everything not set here stays the MiroSot laws of configs/default.yaml (or the middle league's
+# preset). What VSSReferee does and what still differs: docs/network.md.
 
 rules:
   half_duration_s: 300.0            # its halfTime

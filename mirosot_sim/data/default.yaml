@@ -96,7 +96,7 @@ rules:                              # FIRA laws (docs/field-and-rules.md)
   free_ball_distance_m: 0.25        # free ball: each team's taker this far from the ball (IEEE VSS: 0.20)
   penalty_area_defenders: 0         # most robots of a team in its own penalty area with the ball in it (0: no such law)
   penalty_area_attackers: 0         # ... in the opponents' penalty area (beyond: goal kick)
-  area_foul_delay_s: 0.0             # two defenders/attackers: called after this long (0: at once)
+  area_foul_delay_s: 0.0             # two defenders/attackers (and penalty-area laws): called after this long (0: at once)
   area_fouls_need_ball: false       # ... only while the ball is in that goal area too
   stalemate_speed_mps: 0.0          # > 0: a stalemate is the ball this slow for stalemate_s (0: the radius)
   stalemate_in_goal_area: goal_kick # goal_kick | penalty (a penalty unless both teams dispute the ball)
