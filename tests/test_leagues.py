@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -144,20 +145,25 @@ def _referee(league: str) -> Referee:
     return referee
 
 
-def test_five_defenders_in_the_middle_leagues_penalty_area_give_a_penalty() -> None:
-    referee = _referee("middle")
-    # home defends -x: the penalty area is x in [-1.1, -0.75], |y| <= 0.4; keeper in the goal area
+def _five_defenders() -> dict[str, tuple[float, float, float]]:
+    """Home (defending -x) with all five robots in its penalty area, x in [-1.1, -0.75] and
+    |y| <= 0.4, its keeper alone in the goal area; away in its own half."""
     spots = [(-1.05, 0.0), (-0.80, 0.30), (-0.80, -0.30), (-0.85, 0.10), (-0.85, -0.12)]
     poses = {f"home{i + 1}": (x, y, 0.0) for i, (x, y) in enumerate(spots)}
-    poses |= {f"away{i + 1}": (0.5, 0.3 * i - 0.6, math.pi) for i in range(5)}
-    decision = referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=2.0))
+    return poses | {f"away{i + 1}": (0.5, 0.3 * i - 0.6, math.pi) for i in range(5)}
+
+
+def _call(decision: Any) -> tuple[str, str, str]:
     assert decision is not None
     (event,) = decision.events
-    assert (event.kind, event.team, event.detail["reason"]) == (
-        "penalty",
-        AWAY,
-        "defenders_in_penalty_area",
-    )
+    return event.kind, event.team, event.detail["reason"]
+
+
+def test_five_defenders_in_the_middle_leagues_penalty_area_give_a_penalty() -> None:
+    referee = _referee("middle")
+    poses = _five_defenders()
+    decision = referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=2.0))
+    assert _call(decision) == ("penalty", AWAY, "defenders_in_penalty_area")
     # four are allowed; and with the ball out of the area nobody counts
     four = dict(poses, home5=(-0.5, 0.0, 0.0))
     assert _referee("middle").observe(snapshot(four, ball=(-0.9, 0.2), t_s=2.0)) is None
@@ -170,13 +176,7 @@ def test_four_attackers_in_the_opponents_penalty_area_give_a_goal_kick() -> None
     poses = {f"home{i + 2}": (x, y, 0.0) for i, (x, y) in enumerate(spots)}
     poses |= {"home1": (-1.0, 0.0, 0.0), "away1": (1.05, 0.0, math.pi)}
     decision = referee.observe(snapshot(poses, ball=(0.95, -0.3), t_s=2.0))
-    assert decision is not None
-    (event,) = decision.events
-    assert (event.kind, event.team, event.detail["reason"]) == (
-        "goal_kick",
-        AWAY,
-        "attackers_in_penalty_area",
-    )
+    assert _call(decision) == ("goal_kick", AWAY, "attackers_in_penalty_area")
 
 
 def test_under_vssreferees_preset_a_crowded_penalty_area_is_called_after_its_timer() -> None:
@@ -184,9 +184,7 @@ def test_under_vssreferees_preset_a_crowded_penalty_area_is_called_after_its_tim
     preset = (ROOT / "configs" / "vssreferee.yaml").read_text()
     config = config_with(preset + "\nleague: middle\n")
     assert config.rules.area_foul_delay_s == 2.0 and config.rules.penalty_area_defenders == 4
-    spots = [(-1.05, 0.0), (-0.80, 0.30), (-0.80, -0.30), (-0.85, 0.10), (-0.85, -0.12)]
-    poses = {f"home{i + 1}": (x, y, 0.0) for i, (x, y) in enumerate(spots)}
-    poses |= {f"away{i + 1}": (0.5, 0.3 * i - 0.6, math.pi) for i in range(5)}
+    poses = _five_defenders()
     referee = Referee.from_config(config)
     referee.initial_kickoff(0.0)
     assert referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=1.5)) is None  # crowded since
@@ -195,13 +193,7 @@ def test_under_vssreferees_preset_a_crowded_penalty_area_is_called_after_its_tim
     assert referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=3.4)) is None  # crowded again
     assert referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=5.3)) is None
     decision = referee.observe(snapshot(poses, ball=(-0.9, 0.2), t_s=5.4))
-    assert decision is not None
-    (event,) = decision.events
-    assert (event.kind, event.team, event.detail["reason"]) == (
-        "penalty",
-        AWAY,
-        "defenders_in_penalty_area",
-    )
+    assert _call(decision) == ("penalty", AWAY, "defenders_in_penalty_area")
 
 
 def test_the_small_league_has_no_penalty_area_law() -> None:

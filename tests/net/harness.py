@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from wire import Client, free_port
+from wire import BLUE, YELLOW, Client, free_port
 
 from mirosot_sim.match.scenario import Scenario, load_scenario
 from mirosot_sim.net.endpoints import StreamAddresses
@@ -89,3 +89,22 @@ def play(
         raise box["error"]
     assert not thread.is_alive(), "the server did not end"
     return Played(box["outcome"], frames, client.fouls)
+
+
+def placing_both(
+    blue: dict[int, tuple[float, float, float]],
+    yellow: dict[int, tuple[float, float, float]],
+    robots_per_colour: int,
+) -> Callable[[Client, Any, int], None]:
+    """An answer for both colours: each colour's placement (headings in degrees) on every frame
+    once a referee command has come, as such software does, and every robot stopped."""
+    stop = {n: (0.0, 0.0) for n in range(robots_per_colour)}
+
+    def answer(client: Client, env: Any, k: int) -> None:
+        if client.fouls:
+            client.send_placement(BLUE, blue)
+            client.send_placement(YELLOW, yellow)
+        client.send_wheels(False, stop)
+        client.send_wheels(True, stop)
+
+    return answer

@@ -10,8 +10,8 @@ from typing import Any
 
 import pytest
 import vssreferee_formations_5v5 as vss5
-from harness import play
-from wire import BLUE, FOUL, FOUL_NAME, YELLOW, Client
+from harness import placing_both, play
+from wire import FOUL, FOUL_NAME, Client
 
 from mirosot_sim.match.formations import Placement, own_side
 from mirosot_sim.match.referee import Referee
@@ -159,16 +159,9 @@ def test_both_teams_placing_vssreferees_5v5_kickoff_stand_where_it_puts_them() -
     home[4] = (home[4][0], home[4][1], 90.0)  # one robot facing +y: 90 degrees on the wire
     away = vss5.kickoff(left=False, taking=False)
 
-    def answer(client: Client, env: Any, k: int) -> None:
-        if client.fouls:
-            client.send_placement(BLUE, home)  # on every frame, as such software does
-            client.send_placement(YELLOW, away)
-        client.send_wheels(False, ALL_STOP)
-        client.send_wheels(True, ALL_STOP)
-
     match = load_scenario(KICKOFF_5V5, config_overrides=(VSSREFEREE,))
     options = ServeOptions(remote=("home", "away"), lockstep=True)
-    played = play(match, options, answer, duration_s=0.5)
+    played = play(match, options, placing_both(home, away, 5), duration_s=0.5)
     placements = [e for e in played.outcome.result.events if e["kind"] == "placement"]
     assert [(e["team"], e["source"], e["reason"]) for e in placements] == [
         ("home", "team", "legal"),

@@ -10,8 +10,7 @@ from typing import Any
 
 import pytest
 import vssreferee_formations as vss
-from harness import play, scenario
-from wire import BLUE, YELLOW, Client
+from harness import placing_both, play, scenario
 
 from mirosot_sim.config import load_config
 from mirosot_sim.match.formations import Placement, own_side
@@ -24,7 +23,6 @@ from mirosot_sim.net.server import ServeOptions
 ROOT = Path(__file__).resolve().parents[2]
 VSSREFEREE = ROOT / "configs" / "vssreferee.yaml"
 COLOURS = Colours("blue")
-ALL_STOP = {0: (0.0, 0.0), 1: (0.0, 0.0), 2: (0.0, 0.0)}
 
 
 def _poses(team: str, formation: vss.Formation) -> dict[str, tuple[float, float, float]]:
@@ -95,15 +93,8 @@ def test_both_teams_placing_vssreferees_kickoff_stand_where_it_puts_them() -> No
     home[0] = (home[0][0], home[0][1], 90.0)  # the keeper facing +y: 90 degrees on the wire
     away = vss.kickoff(left=False)
 
-    def answer(client: Client, env: Any, k: int) -> None:
-        if client.fouls:
-            client.send_placement(BLUE, home)  # on every frame, as such software does
-            client.send_placement(YELLOW, away)
-        client.send_wheels(False, ALL_STOP)
-        client.send_wheels(True, ALL_STOP)
-
     options = ServeOptions(remote=("home", "away"), lockstep=True)
-    played = play(scenario(VSSREFEREE), options, answer, duration_s=0.5)
+    played = play(scenario(VSSREFEREE), options, placing_both(home, away, 3), duration_s=0.5)
     placements = [e for e in played.outcome.result.events if e["kind"] == "placement"]
     assert [(e["team"], e["source"], e["reason"]) for e in placements] == [
         ("home", "team", "legal"),
