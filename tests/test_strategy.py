@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -615,3 +616,16 @@ def test_mirrored_commands_are_the_dataclasses_own_frozen_instances() -> None:
         with pytest.raises(FrozenInstanceError):
             got.x = 0.0  # type: ignore[misc]
     assert mirrored(mirrored(plan)).x == plan.x and mirrored(Hold()) == Hold()
+
+
+def test_the_middle_league_supporter_does_not_loop_into_its_goal_area_after_a_kick_off() -> None:
+    """The ball's estimate at the centre spot jitters across the half-way line; a supporter
+    whose spot flipped with it (block, pass, block) swung into its goal area beside the
+    keeper: a penalty kick 1.23 s into seed 3 of the 5 a side kick-off."""
+    from mirosot_sim.match.loop import run_match
+    from mirosot_sim.match.scenario import load_scenario
+
+    scenario = load_scenario(Path(__file__).parents[1] / "scenarios" / "kickoff_5v5.yaml")
+    result = run_match(scenario, seed=3, duration_s=1.5)
+    reasons = [e.get("reason") for e in result.events if e["kind"] == "penalty"]
+    assert "defenders_in_goal_area" not in reasons

@@ -83,6 +83,12 @@ AREA_CLEARANCE = 1.75
 NEAR_AREA_BAND_M = 0.12
 NEAR_AREA_SPEED_MPS = 0.25
 NEAR_AREA_APPROACH_MPS = 0.05
+#: With four robots or more the supporter switches between blocking and waiting for a pass
+#: only when the ball is farther than this (m) from the half-way line: the ball's estimate at
+#: the centre spot jitters across it, and a supporter whose spot flips between the two
+#: (a metre apart) every few ticks swings about at full speed (seen: into its own goal area
+#: beside the keeper, a penalty kick 1.2 s after a kick-off).
+SUPPORT_MODE_BAND_M = 0.05
 #: The supporter's target keeps this many robot sizes from the attacker's.
 SUPPORT_SPACING = 2.5
 #: Supporter blocks this far from the own goal centre along the ball's line (m): far enough
@@ -223,6 +229,7 @@ class DefaultStrategy:
         self.keeper_id: str | None = None  # the keeper's id, held (see KEEPER_TAKEOVER_M)
         self._keeper_held = 0  # ticks left on which nobody takes over (a stale view)
         self.spots_of: dict[str, int] = {}  # with 4+ robots: the field robots' spots, held
+        self._blocking: bool | None = None  # with 4+ robots: the supporter blocks (held)
 
     def _striker(self, robot_id: str) -> actions.Striker:
         striker = self.strikers.get(robot_id)
@@ -375,7 +382,10 @@ class DefaultStrategy:
         """Commands in ``out`` for ``others`` (two or more field robots besides the attacker):
         the supporter's target of a three-a-side team and the spots of :meth:`_spots`, each
         spot to the nearest robot, the shares held unless another is ROLE_SWITCH_M shorter."""
-        main = self._support(view, layout, attacker)
+        bx = view.ball.x
+        if self._blocking is None or abs(bx) > SUPPORT_MODE_BAND_M:
+            self._blocking = bx < 0.0
+        main = self._support(view, layout, attacker, self._blocking)
         assert isinstance(main, GoToPose)
         spots = [(main.x, main.y, main.theta or 0.0), *self._spots(view, layout, len(others))]
 
@@ -561,9 +571,13 @@ class DefaultStrategy:
                 return (mate.x + 0.1, mate.y)  # lead the receiver towards the goal
         return None
 
-    def _support(self, view: TeamView, layout: _Layout, attacker: RobotView) -> Command:
+    def _support(
+        self, view: TeamView, layout: _Layout, attacker: RobotView, blocking: bool | None = None
+    ) -> Command:
+        """Block between ball and own goal (``blocking``; None: when the ball is in the own
+        half), else wait for a pass in the opponents' half."""
         bx, by = view.ball.x, view.ball.y
-        if bx < 0.0:
+        if bx < 0.0 if blocking is None else blocking:
             gx = -layout.goal_x
             dx, dy = bx - gx, by
             d = math.hypot(dx, dy) or 1.0
