@@ -569,7 +569,11 @@ class StrikeExecutor:
         if last is None or math.hypot(cmd.x - last[0], cmd.y - last[1]) > NEW_STRIKE_M:
             # a new strike: too near for a plan onto the line and a run-in, the plan goes to
             # the contact point itself and its follow-through strikes (the paper's hit)
-            self.direct = not on_line and -along < RUN_IN_M + RUN_IN_PLAN_M
+            self.direct = (
+                not on_line
+                and -(RUN_IN_M + RUN_IN_PLAN_M) < along <= 0.0
+                and abs(across) <= 2.0 * LINE_ACROSS_M
+            )
         self.at = (cmd.x, cmd.y)
         follower = self.follower
         if self.direct:

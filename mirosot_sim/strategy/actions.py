@@ -16,6 +16,7 @@ from typing import NamedTuple
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
 from mirosot_sim.geometry import angle_diff
+from mirosot_sim.planning import Limits, cubic_control_points, paper_sides
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import GoToPose, HitBall, PlanTo
 
@@ -83,6 +84,7 @@ class _HitConstants(NamedTuple):
     run_up: float  # the line-up point's distance behind the ball (m)
     decel: float  # the ball's rolling deceleration (m/s^2)
     ball_radius: float  # m
+    limits: Limits  # the planner's
 
 
 def _constants(config: Config, field: Field | None = None) -> _HitConstants:
@@ -114,6 +116,7 @@ def _hit_constants(config: Config) -> _HitConstants:
         run_up=contact + RUN_UP_M,
         decel=config.ball.rolling_friction * config.physics.gravity_mps2,
         ball_radius=config.ball.diameter_m / 2.0,
+        limits=Limits.from_config(config.planner),
     )
     return consts
 
@@ -239,6 +242,8 @@ def hit_command(
             run_up = back_line_reach(ball, theta2, run_up, turn, field)
         room = min(RUN_IN_M + STRIKE_ROOM_M, max(run_up - d - LINE_UP_SLACK_M, 0.0))
         detour = approach(robot, ball, theta2, d, size, striking, room, run_up)
+        if detour is not None and plan_clears_ball(robot, ball, theta2, vs, k):
+            detour = None  # the plan onto the line of the hit goes round the ball itself
         if detour is not None:
             if field is None:
                 return detour
@@ -257,6 +262,49 @@ def hit_command(
     return PlanTo(
         ball[0] - d * math.cos(theta2), ball[1] - d * math.sin(theta2), theta2, vs, strike=True
     )
+
+
+#: Parameters at which a planned approach is checked against the ball.
+CLEARANCE_U = tuple(i / 15.0 for i in range(1, 15))
+#: Room (m) a planned approach keeps between the robot's half diagonal and the ball.
+BALL_CLEARANCE_M = 0.015
+
+
+def plan_clears_ball(
+    robot: RobotView, ball: tuple[float, float], theta2: float, vs: float, k: _HitConstants
+) -> bool:
+    """Whether the pilot's plan from ``robot`` to the strike's run-in point (RUN_IN_M behind
+    the contact point on the line of the hit, heading ``theta2``, at ``vs`` m/s) keeps the
+    robot's corners clear of the ball: the paper's cubic (Fig. 5, as the pilot shapes it with
+    the hit speed clamped to what the hop allows) sampled along u, each point at least half a
+    diagonal, a ball radius and BALL_CLEARANCE_M from the ball's centre. Then the strike is
+    planned from where the robot is; otherwise it goes round the ball first (:func:`approach`)."""
+    back = k.contact + RUN_IN_M
+    c2, s2 = math.cos(theta2), math.sin(theta2)
+    sx, sy = ball[0] - back * c2, ball[1] - back * s2
+    px, py = robot.x, robot.y
+    limits = k.limits
+    v0 = min(max(robot.speed, 0.0), limits.vmax)
+    hop = math.hypot(sx - px, sy - py)
+    if hop < 1e-3:
+        return True
+    vs = min(vs, limits.vmax, math.sqrt(v0 * v0 + 2.0 * limits.at_max * RUN_ACCEL_SHARE * hop))
+    d1, d2, report = paper_sides((px, py), robot.theta, (sx, sy), theta2, v0, vs, limits)
+    if d1 <= 0.0 and d2 <= 0.0:
+        return False
+    cp = cubic_control_points((px, py), robot.theta, (sx, sy), theta2, d1, d2)
+    (ax, ay), (bx, by), (cx, cy), (ex, ey) = cp.tolist()
+    need = k.turn + k.ball_radius + BALL_CLEARANCE_M
+    need2 = need * need
+    qx, qy = ball
+    for u in CLEARANCE_U:
+        w = 1.0 - u
+        b0, b1, b2, b3 = w * w * w, 3.0 * w * w * u, 3.0 * w * u * u, u * u * u
+        x = b0 * ax + b1 * bx + b2 * cx + b3 * ex - qx
+        y = b0 * ay + b1 * by + b2 * cy + b3 * ey - qy
+        if x * x + y * y < need2:
+            return False
+    return True
 
 
 def back_line_reach(
