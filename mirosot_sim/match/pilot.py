@@ -87,7 +87,7 @@ FOLLOW_THROUGH_S = 0.25
 #: the curvature its control points give it: the robot would still be turning at contact, and
 #: its turning face would drag the ball sideways (about 2.6 rad/s and 4 degrees before).
 RUN_IN_ENTRY_M = 0.03
-LINE_ACROSS_M = 0.04
+LINE_ACROSS_M = 0.03
 STRIKE_FOLLOW_THROUGH_M = 0.10
 #: The run-in's line tracking: omega = -v (LINE_GAIN_Y e_y) - LINE_GAIN_THETA e_theta (1/m^2,
 #: 1/s) with e_y the signed distance to the line and e_theta the heading error: heading first
@@ -580,14 +580,17 @@ class StrikeExecutor:
             self.run_in = False
             return follower.drive(tick, t_s, pose, velocity, replace(cmd, strike=False), scene, row)
         entry = RUN_IN_M + (2.0 if self.run_in else 1.0) * RUN_IN_ENTRY_M  # hysteresis
-        if on_line or (along >= -entry and (self.run_in or abs(across) <= LINE_ACROSS_M)):
+        if self.run_in and along > STRIKE_FOLLOW_THROUGH_M:
+            self.run_in = False  # past the contact point: the ball was struck or it moved on
+        if (on_line and along <= 0.0) or (
+            -entry <= along <= (STRIKE_FOLLOW_THROUGH_M if self.run_in else 0.0)
+            and (self.run_in or abs(across) <= LINE_ACROSS_M)
+        ):
             # on the line and facing the aim already, no plan is needed (a short one from
             # rest can be slow to start): the run along it speeds up within traction
             self.run_in = True
             follower.ref = None
             motion = self.motion
-            if along > STRIKE_FOLLOW_THROUGH_M:
-                return motion.stop()
             v = cmd.speed_mps * math.cos(heading_error)
             omega = -LINE_GAIN_THETA * math.sin(heading_error)
             if along < -LINE_HOLD_M:  # the last stretch holds the heading only

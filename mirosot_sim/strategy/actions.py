@@ -48,7 +48,7 @@ IN_LINE_SPEED_MPS = 0.3
 STRIKE_ROOM_M = 0.05
 #: The strike's final approach: the plan ends this far (m) behind the contact point on the line
 #: of the hit, the robot runs the rest straight at the hit speed (:mod:`mirosot_sim.match.pilot`).
-RUN_IN_M = 0.10
+RUN_IN_M = 0.15
 STRIKING_ALIGNED_COS = math.cos(math.radians(60.0))  # ... and keeps striking within this
 #: A ball estimated slower than this (m/s) is taken to be at rest: the estimator's velocity
 #: noise on a still ball (a few cm/s) would otherwise move the intercept point around.
@@ -85,6 +85,7 @@ class _HitConstants(NamedTuple):
     decel: float  # the ball's rolling deceleration (m/s^2)
     ball_radius: float  # m
     limits: Limits  # the planner's
+    wall_margin: float  # r_m of the avoidance's boundary (Eq. 21a): half a diagonal and delta
 
 
 def _constants(config: Config, field: Field | None = None) -> _HitConstants:
@@ -117,6 +118,7 @@ def _hit_constants(config: Config) -> _HitConstants:
         decel=config.ball.rolling_friction * config.physics.gravity_mps2,
         ball_radius=config.ball.diameter_m / 2.0,
         limits=Limits.from_config(config.planner),
+        wall_margin=half * SQRT2 + config.planner.safety_factor_m,
     )
     return consts
 
@@ -242,7 +244,7 @@ def hit_command(
             run_up = back_line_reach(ball, theta2, run_up, turn, field)
         room = min(RUN_IN_M + STRIKE_ROOM_M, max(run_up - d - LINE_UP_SLACK_M, 0.0))
         detour = approach(robot, ball, theta2, d, size, striking, room, run_up)
-        if detour is not None and plan_clears_ball(robot, ball, theta2, vs, k):
+        if detour is not None and plan_clears_ball(robot, ball, theta2, vs, k, field):
             detour = None  # the plan onto the line of the hit goes round the ball itself
         if detour is not None:
             if field is None:
@@ -271,14 +273,22 @@ BALL_CLEARANCE_M = 0.015
 
 
 def plan_clears_ball(
-    robot: RobotView, ball: tuple[float, float], theta2: float, vs: float, k: _HitConstants
+    robot: RobotView,
+    ball: tuple[float, float],
+    theta2: float,
+    vs: float,
+    k: _HitConstants,
+    field: Field | None = None,
 ) -> bool:
     """Whether the pilot's plan from ``robot`` to the strike's run-in point (RUN_IN_M behind
     the contact point on the line of the hit, heading ``theta2``, at ``vs`` m/s) keeps the
     robot's corners clear of the ball: the paper's cubic (Fig. 5, as the pilot shapes it with
     the hit speed clamped to what the hop allows) sampled along u, each point at least half a
-    diagonal, a ball radius and BALL_CLEARANCE_M from the ball's centre. Then the strike is
-    planned from where the robot is; otherwise it goes round the ball first (:func:`approach`)."""
+    diagonal, a ball radius and BALL_CLEARANCE_M from the ball's centre, and with ``field``
+    inside the walls by the avoidance's boundary margin r_m (where the run-in point is: the
+    pilot's avoidance would otherwise hold the robot rather than follow a path out of the
+    field). Then the strike is planned from where the robot is; otherwise it goes round the
+    ball first (:func:`approach`)."""
     back = k.contact + RUN_IN_M
     c2, s2 = math.cos(theta2), math.sin(theta2)
     sx, sy = ball[0] - back * c2, ball[1] - back * s2
@@ -292,6 +302,9 @@ def plan_clears_ball(
     d1, d2, report = paper_sides((px, py), robot.theta, (sx, sy), theta2, v0, vs, limits)
     if d1 <= 0.0 and d2 <= 0.0:
         return False
+    margin = k.wall_margin
+    if field is not None and not field.clear_of_walls(sx, sy, margin):
+        field = None  # a target by the wall: the pilot does not keep the boundary either
     cp = cubic_control_points((px, py), robot.theta, (sx, sy), theta2, d1, d2)
     (ax, ay), (bx, by), (cx, cy), (ex, ey) = cp.tolist()
     need = k.turn + k.ball_radius + BALL_CLEARANCE_M
@@ -303,6 +316,8 @@ def plan_clears_ball(
         x = b0 * ax + b1 * bx + b2 * cx + b3 * ex - qx
         y = b0 * ay + b1 * by + b2 * cy + b3 * ey - qy
         if x * x + y * y < need2:
+            return False
+        if field is not None and not field.clear_of_walls(x + qx, y + qy, margin):
             return False
     return True
 
@@ -611,7 +626,7 @@ class Striker:
     def resolve(self, view: TeamView, robot: RobotView, hit: HitBall) -> PlanTo | GoToPose:
         """The command that carries out a ``HitBall`` now: strike the ball where the robot
         meets it (:meth:`meeting`)."""
-        ball = self.meeting(view, robot, hit.ball_speed_mps)
+        ball = self.meeting(view, robot, hit.ball_speed_mps, hit.target, hit.direction)
         if hit.target is not None:
             aim = hit.target
         else:
@@ -619,7 +634,14 @@ class Striker:
             aim = (ball[0] + math.cos(hit.direction), ball[1] + math.sin(hit.direction))
         return self.hit(ball, aim, hit.ball_speed_mps, view, robot)
 
-    def meeting(self, view: TeamView, robot: RobotView, ball_speed: float) -> tuple[float, float]:
+    def meeting(
+        self,
+        view: TeamView,
+        robot: RobotView,
+        ball_speed: float,
+        target: tuple[float, float] | None = None,
+        direction: float | None = None,
+    ) -> tuple[float, float]:
         """Where the robot meets the ball: where it is, at rest; a moving ball where it will
         be when the robot gets there. On the strike's line that is the run to it at up to the
         hit speed (:func:`run_time`, two fixed-point steps on the predicted path, no planner);
@@ -638,11 +660,10 @@ class Striker:
         if self.striking:
             vs = hit_speed_for(ball_speed, view.config, view.field)
             d = contact_offset(view.config, view.field)
-            tau = 0.0
+            tau = 0.0 if self._tau is None else self._tau
             for _ in range(INTERCEPT_ITERATIONS):
-                px, py = predict_ball(view, tau)
-                gap = max(math.hypot(px - robot.x, py - robot.y) - d, 0.0)
-                tau = run_time(gap, robot.speed, vs, view.config)
+                px, py = predict_ball(view, min(tau, INTERCEPT_HORIZON_S))
+                tau = strike_time(robot, (px, py), d, vs, view.config, target, direction)
             self._tau, self._age = tau, 0
             point = predict_ball(view, min(tau, INTERCEPT_HORIZON_S))
         else:
@@ -667,6 +688,42 @@ class Striker:
         self._tau = max(self._tau - dt, 0.0)
         self._age += 1
         return predict_ball(view, min(self._tau, INTERCEPT_HORIZON_S))
+
+
+def strike_time(
+    robot: RobotView,
+    ball: tuple[float, float],
+    offset: float,
+    vs: float,
+    config: Config,
+    target: tuple[float, float] | None = None,
+    direction: float | None = None,
+) -> float:
+    """Seconds until ``robot`` strikes a ball at ``ball`` (contact ``offset`` m behind it along
+    the hit: towards ``target``, or along ``direction`` rad): on the line of the hit already
+    (within 2 LINE_TOLERANCE_M, heading within acos(ALIGNED_COS), behind the contact point),
+    the straight run to it (:func:`run_time`); otherwise the pilot's plan to the run-in point
+    (the planner's own travel time, :func:`~mirosot_sim.strategy.travel.travel_time`) and the
+    run-in at the hit speed. Without an aim, the straight run."""
+    gap = max(math.hypot(ball[0] - robot.x, ball[1] - robot.y) - offset, 0.0)
+    if target is not None:
+        direction = math.atan2(target[1] - ball[1], target[0] - ball[0])
+    if direction is None:
+        return run_time(gap, robot.speed, vs, config)
+    c, s = math.cos(direction), math.sin(direction)
+    dx, dy = robot.x - ball[0], robot.y - ball[1]
+    along, across = dx * c + dy * s, -dx * s + dy * c
+    if (
+        along <= -offset
+        and abs(across) <= 2.0 * LINE_TOLERANCE_M
+        and math.cos(robot.theta - direction) >= ALIGNED_COS
+    ):
+        return run_time(gap, robot.speed, vs, config)
+    from mirosot_sim.strategy.travel import travel_time  # travel builds on the planner
+
+    back = offset + RUN_IN_M
+    run_in = (ball[0] - back * c, ball[1] - back * s, direction)
+    return travel_time(robot, run_in, vs, config) + RUN_IN_M / vs
 
 
 def run_time(distance: float, v0: float, vs: float, config: Config) -> float:
