@@ -244,7 +244,7 @@ def hit_command(
             run_up = back_line_reach(ball, theta2, run_up, turn, field)
         room = min(RUN_IN_M + STRIKE_ROOM_M, max(run_up - d - LINE_UP_SLACK_M, 0.0))
         detour = approach(robot, ball, theta2, d, size, striking, room, run_up)
-        if detour is not None and plan_clears_ball(robot, ball, theta2, vs, k, field):
+        if detour is not None and plan_clears_ball(robot, ball, theta2, vs, k, field, striking):
             detour = None  # the plan onto the line of the hit goes round the ball itself
         if detour is not None:
             if field is None:
@@ -279,6 +279,7 @@ def plan_clears_ball(
     vs: float,
     k: _HitConstants,
     field: Field | None = None,
+    striking: bool = False,
 ) -> bool:
     """Whether the pilot's plan from ``robot`` to the strike's run-in point (RUN_IN_M behind
     the contact point on the line of the hit, heading ``theta2``, at ``vs`` m/s) keeps the
@@ -288,7 +289,8 @@ def plan_clears_ball(
     inside the walls by the avoidance's boundary margin r_m (where the run-in point is: the
     pilot's avoidance would otherwise hold the robot rather than follow a path out of the
     field). Then the strike is planned from where the robot is; otherwise it goes round the
-    ball first (:func:`approach`)."""
+    ball first (:func:`approach`). ``striking``: a strike under way keeps going with no room
+    beyond the corners' (hysteresis: the re-planned cubic moves with the estimates)."""
     back = k.contact + RUN_IN_M
     c2, s2 = math.cos(theta2), math.sin(theta2)
     sx, sy = ball[0] - back * c2, ball[1] - back * s2
@@ -307,7 +309,7 @@ def plan_clears_ball(
         field = None  # a target by the wall: the pilot does not keep the boundary either
     cp = cubic_control_points((px, py), robot.theta, (sx, sy), theta2, d1, d2)
     (ax, ay), (bx, by), (cx, cy), (ex, ey) = cp.tolist()
-    need = k.turn + k.ball_radius + BALL_CLEARANCE_M
+    need = k.turn + k.ball_radius + (0.0 if striking else BALL_CLEARANCE_M)
     need2 = need * need
     qx, qy = ball
     for u in CLEARANCE_U:
