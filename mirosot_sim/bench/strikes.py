@@ -23,15 +23,18 @@ Per strike, measured at the substep the ball leaves the robot's body (the truth)
   heading: what the contact itself added), ``estimate_heading_error_deg`` (the estimate the
   pilot steered by against the truth, at the tick of contact), ``robot_speed_mps`` against the
   ``hit_speed_mps`` asked of the plan;
+- ``min_time_s``: the lower bound of ``contact_s``, the planner's minimum-time plan to the
+  contact pose at the hit speed (:func:`min_time_s`; the ball is not an obstacle to it);
 - ``missed``: no contact within ``--timeout`` s; ``brushed``: the first contact came while the
   robot was still going round the ball (not striking).
 
 Prints one JSON object per group (``rest`` / ``moving``, vision on / off) with the
-distribution: median and 90th percentile of the absolute direction error, the shares within 5
-and 10 degrees, the share within 10% of the speed asked, misses, the median of each error
-source, and the wall time per strike. Floors (vision on, default config): resting ball
->= 90% within 5 degrees, moving ball up to 0.5 m/s >= 75%, >= 80% within 10% of the speed, no
-miss. Field frame, SI units (degrees in the output).
+distribution: median and 90th percentile of the time to contact and of its ratio to
+``min_time_s``, of the absolute direction error, the shares within 5 and 10 degrees, the share
+within 10% of the speed asked, misses, the median of each error source, and the wall time per
+strike. Floors (vision on, default config): time to contact median <= 1.5 s and 90th
+percentile <= 2.2 s, >= 90% within 5 degrees (resting and rolling up to 0.5 m/s), >= 80%
+within 10% of the speed, no miss. Field frame, SI units (degrees in the output).
 """
 
 from __future__ import annotations
@@ -54,15 +57,19 @@ from mirosot_sim.match.loop import Match
 from mirosot_sim.match.pilot import Pilot
 from mirosot_sim.match.scenario import Scenario, StartState, TeamSpec
 from mirosot_sim.match.script import Hit, ScriptCommand
-from mirosot_sim.strategy.actions import RUN_IN_M
+from mirosot_sim.planning import Limits, plan_path
+from mirosot_sim.strategy.actions import RUN_IN_M, contact_offset, hit_speed_for
 from mirosot_sim.strategy.commands import PlanTo
 from mirosot_sim.teams import team_of
 
 ROBOT = "home1"
 #: Floors of the issue (vision on, default config): shares of strikes.
 FLOOR_REST_WITHIN_5_DEG = 0.90
-FLOOR_MOVING_WITHIN_5_DEG = 0.75
+FLOOR_MOVING_WITHIN_5_DEG = 0.90
 FLOOR_SPEED_WITHIN_10_PCT = 0.80
+#: ... and the time to contact (s): median and 90th percentile.
+FLOOR_CONTACT_MEDIAN_S = 1.5
+FLOOR_CONTACT_P90_S = 2.2
 #: Where situations are drawn: the ball within these half-extents of the centre (m), the robot
 #: this far from it (m), a moving ball's path kept this far inside the walls for PATH_S (s).
 BALL_HALF_EXTENT_M = (0.40, 0.35)
@@ -104,6 +111,7 @@ class Strike:
     estimate_heading_error_deg: float = math.nan
     robot_speed_mps: float = math.nan
     hit_speed_mps: float = math.nan
+    min_time_s: float = math.nan
     yaw_rate_rad_s: float = math.nan
     ball_over_robot_speed: float = math.nan
     wall_s: float = 0.0
@@ -219,6 +227,37 @@ class _ContactWatch:
         return goal
 
 
+#: Fixed-point iterations of the minimum-time plan's meeting with a rolling ball.
+MIN_TIME_ITERATIONS = 6
+
+
+def min_time_s(situation: Situation, config: Config) -> float:
+    """The lower bound of a situation's time to contact (s): the planner's minimum-time plan
+    (``plan_path(..., method="min-time")``, the config's limits, the ball ignored as an
+    obstacle) from the robot's start at rest to the contact pose at the hit speed asked
+    (heading along the aim from where the ball is met); for a rolling ball the meeting point
+    and the plan's duration solved together (fixed-point iterations of tau = duration to the
+    ball's position at tau, rolling with its deceleration, no wall)."""
+    rx, ry, heading = situation.robot
+    bx, by = situation.ball
+    vx, vy = situation.ball_velocity
+    speed = math.hypot(vx, vy)
+    decel = config.ball.rolling_friction * config.physics.gravity_mps2
+    limits = Limits.from_config(config.planner)
+    d = contact_offset(config)
+    vs = hit_speed_for(situation.speed_mps, config)
+    tau = 0.0
+    for _ in range(MIN_TIME_ITERATIONS if speed > 0.0 else 1):
+        t = min(tau, speed / decel) if decel > 0 else tau
+        travel = speed * t - 0.5 * decel * t * t
+        px, py = (bx + vx / speed * travel, by + vy / speed * travel) if speed > 0 else (bx, by)
+        aim = math.atan2(situation.aim[1] - py, situation.aim[0] - px)
+        target = (px - d * math.cos(aim), py - d * math.sin(aim), aim)
+        plan = plan_path((rx, ry, heading), 0.0, target, vs, limits, method="min-time")
+        tau = plan.duration
+    return tau
+
+
 def run_strike(situation: Situation, config: Config, timeout_s: float = 5.0) -> Strike:
     """Play one situation and measure its strike."""
     wall0 = time.perf_counter()
@@ -241,6 +280,7 @@ def run_strike(situation: Situation, config: Config, timeout_s: float = 5.0) -> 
         if not touched and watch.touch is not None:  # the command of the touch's tick
             out.brushed = not striker.striking
     out.wall_s = time.perf_counter() - wall0
+    out.min_time_s = min_time_s(situation, config)
     if watch.left is None:
         return out
     _measure(out, situation, watch, est_heading, planned)
@@ -310,8 +350,16 @@ def summary(strikes: Sequence[Strike]) -> dict[str, Any]:
     late = [s.contact_s - s.planned_contact_s for s in hit if not math.isnan(s.planned_contact_s)]
     clean = [s for s in hit if not s.brushed]  # the strikes themselves: where their error is from
     corner = [s for s in clean if abs(s.face_offset_m) > 0.0375]
+    times = [s.contact_s for s in hit]
+    ratios_to_plan = [s.contact_s / s.min_time_s for s in hit if s.min_time_s > 0.0]
     return {
         "strikes": n,
+        "contact_median_s": round(statistics.median(times), 3) if times else None,
+        "contact_p90_s": round(_pct(times, 90), 3) if times else None,
+        "over_min_time_median": round(statistics.median(ratios_to_plan), 3)
+        if ratios_to_plan
+        else None,
+        "over_min_time_p90": round(_pct(ratios_to_plan, 90), 3) if ratios_to_plan else None,
         "missed": n - len(hit),
         "brushed": sum(s.brushed for s in hit),
         "direction_error_median_deg": round(statistics.median(errors), 2) if errors else None,
@@ -378,7 +426,10 @@ def main(argv: list[str] | None = None) -> int:
         if vision:
             floor = FLOOR_REST_WITHIN_5_DEG if kind == "rest" else FLOOR_MOVING_WITHIN_5_DEG
             out["meets_floors"] = (
-                out["within_5_deg"] >= floor
+                out["contact_median_s"] is not None
+                and out["contact_median_s"] <= FLOOR_CONTACT_MEDIAN_S
+                and out["contact_p90_s"] <= FLOOR_CONTACT_P90_S
+                and out["within_5_deg"] >= floor
                 and out["speed_within_10pct"] >= FLOOR_SPEED_WITHIN_10_PCT
                 and out["missed"] == 0
             )
