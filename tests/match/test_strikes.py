@@ -121,3 +121,51 @@ def test_a_rolling_balls_meeting_point_is_timed_with_the_planner_only_now_and_th
         velocity = velocity * max(speed - decel * dt, 0.0) / speed
     assert calls == 60 // actions.RETIME_TICKS
     assert worst < 0.03
+
+
+def _robot(x: float, y: float, theta: float, speed: float = 0.0) -> RobotView:
+    return RobotView("home1", x, y, theta, speed * math.cos(theta), speed * math.sin(theta), 0.0)
+
+
+def test_the_planned_approach_is_taken_only_where_the_cubic_clears_the_ball() -> None:
+    """``plan_clears_ball``: from behind the ball facing the aim, and from beside it facing
+    along the hit, the paper's cubic to the run-in point stays clear of the ball; from in front
+    of it facing the aim (the cubic's line runs through the ball) it does not, nor where the
+    cubic would leave the field by the wall."""
+    k = actions._constants(CONFIG, FIELD)
+    ball, theta2, vs = (0.0, 0.0), 0.0, 0.7
+    assert actions.plan_clears_ball(_robot(-0.5, 0.0, 0.0), ball, theta2, vs, k, FIELD)
+    assert actions.plan_clears_ball(_robot(-0.2, 0.35, 0.0), ball, theta2, vs, k, FIELD)
+    assert not actions.plan_clears_ball(_robot(0.3, 0.0, 0.0), ball, theta2, vs, k, FIELD)
+    assert not actions.plan_clears_ball(_robot(0.25, 0.02, math.pi), ball, theta2, vs, k, FIELD)
+    # by the wall, a robot facing into it: the cubic swings out of the field
+    hw = FIELD.half_width
+    near, facing_wall = (0.0, -hw + 0.25), _robot(-0.45, -hw + 0.08, -math.pi / 2, 0.5)
+    assert actions.plan_clears_ball(facing_wall, near, 0.3, vs, k)  # no field: the ball only
+    assert not actions.plan_clears_ball(facing_wall, near, 0.3, vs, k, FIELD)
+
+
+def test_a_robot_that_can_plan_onto_the_line_strikes_without_going_round_the_ball() -> None:
+    """``hit_command``: a robot beside the ball, well clear of it, gets the strike itself (a
+    ``PlanTo``), not an orbit point; a robot in front of the ball on the line gets an orbit
+    point (a heading-free ``GoToPose``)."""
+    ball, aim = (0.0, 0.0), (1.0, 0.0)
+    side = actions.hit_command(ball, aim, 1.0, CONFIG, FIELD, _robot(-0.2, 0.35, 0.0))
+    assert isinstance(side, actions.PlanTo) and side.strike
+    front = actions.hit_command(ball, aim, 1.0, CONFIG, FIELD, _robot(0.3, 0.0, 0.0))
+    assert isinstance(front, actions.GoToPose) and front.theta is None
+
+
+def test_the_minimum_time_bound_of_a_rolling_ball_meets_it_where_it_will_be() -> None:
+    """``min_time_s``: for a ball rolling away from the robot along the aim the bound is
+    longer than for the same ball at rest, and for one rolling towards it shorter."""
+    config = strikes.bench_config(vision=True)
+
+    def bound(vx: float) -> float:
+        s = strikes.Situation((-0.5, 0.0, 0.0), (0.0, 0.0), (vx, 0.0), (1.0, 0.0), 1.0, True, 0)
+        return strikes.min_time_s(s, config)
+
+    rest = bound(0.0)
+    assert 0.3 < rest < 1.5
+    assert bound(0.4) > rest + 0.1
+    assert bound(-0.4) < rest - 0.1
