@@ -301,7 +301,7 @@ def plan_clears_ball(
     if hop < 1e-3:
         return True
     vs = min(vs, limits.vmax, math.sqrt(v0 * v0 + 2.0 * limits.at_max * RUN_ACCEL_SHARE * hop))
-    d1, d2, report = paper_sides((px, py), robot.theta, (sx, sy), theta2, v0, vs, limits)
+    d1, d2, _ = paper_sides((px, py), robot.theta, (sx, sy), theta2, v0, vs, limits)
     if d1 <= 0.0 and d2 <= 0.0:
         return False
     margin = k.wall_margin
