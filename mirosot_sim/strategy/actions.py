@@ -218,6 +218,7 @@ def hit_command(
     robot: RobotView | None = None,
     striking: bool = False,
     ball_velocity: tuple[float, float] = (0.0, 0.0),
+    planned: bool = False,
 ) -> PlanTo | GoToPose:
     """A strike (``PlanTo.strike``) that meets the ball at ``ball`` and sends it towards
     ``aim`` at the wanted ball speed; ``ball_velocity``: the ball's there and then (m/s), for
@@ -228,7 +229,10 @@ def hit_command(
     would push the ball into the wall (it cannot get between them). With ``robot``, a robot
     that is not behind the ball first goes round it (:func:`approach`): a path from in front
     of the ball to the contact point would run through the ball. With both, the points of
-    that detour are kept where a robot can stand (``Field.nearest_clear_point``).
+    that detour are kept where a robot can stand (``Field.nearest_clear_point``). ``planned``:
+    a robot strikes from where it is whenever the pilot's plan onto
+    the line of the hit clears the ball and the walls (:func:`plan_clears_ball`), and goes
+    round the ball only where it does not.
     """
     wanted = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
     theta2, vs = strike_for(wanted, ball_speed, ball_velocity, config, field)
@@ -244,7 +248,11 @@ def hit_command(
             run_up = back_line_reach(ball, theta2, run_up, turn, field)
         room = min(RUN_IN_M + STRIKE_ROOM_M, max(run_up - d - LINE_UP_SLACK_M, 0.0))
         detour = approach(robot, ball, theta2, d, size, striking, room, run_up)
-        if detour is not None and plan_clears_ball(robot, ball, theta2, vs, k, field, striking):
+        if (
+            planned
+            and detour is not None
+            and plan_clears_ball(robot, ball, theta2, vs, k, field, striking)
+        ):
             detour = None  # the plan onto the line of the hit goes round the ball itself
         if detour is not None:
             if field is None:
@@ -599,14 +607,24 @@ class Striker:
         view: TeamView,
         robot: RobotView,
         ball_velocity: tuple[float, float] | None = None,
+        planned: bool = False,
     ) -> PlanTo | GoToPose:
         """:func:`hit_command` on the view's field for this robot, now, meeting the ball at
         ``ball`` moving at ``ball_velocity`` (None: as it will when it has rolled there from
-        where the view has it, :func:`ball_velocity_at`)."""
+        where the view has it, :func:`ball_velocity_at`); ``planned``: the planned approach
+        (``hit_command``'s)."""
         if ball_velocity is None:
             ball_velocity = ball_velocity_at(view, ball)
         cmd = hit_command(
-            ball, aim, ball_speed, view.config, view.field, robot, self.striking, ball_velocity
+            ball,
+            aim,
+            ball_speed,
+            view.config,
+            view.field,
+            robot,
+            self.striking,
+            ball_velocity,
+            planned,
         )
         self.striking = isinstance(cmd, PlanTo)
         last = self._kept
@@ -627,14 +645,14 @@ class Striker:
 
     def resolve(self, view: TeamView, robot: RobotView, hit: HitBall) -> PlanTo | GoToPose:
         """The command that carries out a ``HitBall`` now: strike the ball where the robot
-        meets it (:meth:`meeting`)."""
+        meets it (:meth:`meeting`), by the planned approach (``hit_command``'s ``planned``)."""
         ball = self.meeting(view, robot, hit.ball_speed_mps, hit.target, hit.direction)
         if hit.target is not None:
             aim = hit.target
         else:
             assert hit.direction is not None  # HitBall's contract: a target or a direction
             aim = (ball[0] + math.cos(hit.direction), ball[1] + math.sin(hit.direction))
-        return self.hit(ball, aim, hit.ball_speed_mps, view, robot)
+        return self.hit(ball, aim, hit.ball_speed_mps, view, robot, planned=True)
 
     def meeting(
         self,

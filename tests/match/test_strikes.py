@@ -150,10 +150,14 @@ def test_a_robot_that_can_plan_onto_the_line_strikes_without_going_round_the_bal
     ``PlanTo``), not an orbit point; a robot in front of the ball on the line gets an orbit
     point (a heading-free ``GoToPose``)."""
     ball, aim = (0.0, 0.0), (1.0, 0.0)
-    side = actions.hit_command(ball, aim, 1.0, CONFIG, FIELD, _robot(-0.2, 0.35, 0.0))
-    assert isinstance(side, actions.PlanTo) and side.strike
-    front = actions.hit_command(ball, aim, 1.0, CONFIG, FIELD, _robot(0.3, 0.0, 0.0))
-    assert isinstance(front, actions.GoToPose) and front.theta is None
+    side = _robot(-0.2, 0.35, 0.0)
+    cmd = actions.hit_command(ball, aim, 1.0, CONFIG, FIELD, side, planned=True)
+    assert isinstance(cmd, actions.PlanTo) and cmd.strike
+    # without the planned approach (the built-in team's hits) it goes round the ball
+    assert isinstance(actions.hit_command(ball, aim, 1.0, CONFIG, FIELD, side), actions.GoToPose)
+    front = _robot(0.3, 0.0, 0.0)
+    cmd = actions.hit_command(ball, aim, 1.0, CONFIG, FIELD, front, planned=True)
+    assert isinstance(cmd, actions.GoToPose) and cmd.theta is None
 
 
 def test_the_minimum_time_bound_of_a_rolling_ball_meets_it_where_it_will_be() -> None:
