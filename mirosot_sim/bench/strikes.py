@@ -58,7 +58,7 @@ from mirosot_sim.match.pilot import Pilot
 from mirosot_sim.match.scenario import Scenario, StartState, TeamSpec
 from mirosot_sim.match.script import Hit, ScriptCommand
 from mirosot_sim.planning import Limits, plan_path
-from mirosot_sim.strategy.actions import RUN_IN_M, contact_offset, hit_speed_for
+from mirosot_sim.strategy.actions import PLANNED_RUN_IN_M, contact_offset, hit_speed_for
 from mirosot_sim.strategy.commands import PlanTo
 from mirosot_sim.teams import team_of
 
@@ -291,7 +291,7 @@ def _planned_contact(t_s: float, pilot: Pilot, cmd: PlanTo, pose: Sequence[float
     """When the strike's first tick says the robot's centre will reach the contact point (s):
     its plan to the run-in point and the run-in at the hit speed, or the run-in from here."""
     if pilot.plan is not None and not pilot.on_run_in:
-        return pilot.plan_t0 + pilot.plan.duration + RUN_IN_M / cmd.speed_mps
+        return pilot.plan_t0 + pilot.plan.duration + PLANNED_RUN_IN_M / cmd.speed_mps
     gap = math.hypot(cmd.x - pose[0], cmd.y - pose[1])
     return t_s + gap / cmd.speed_mps
 

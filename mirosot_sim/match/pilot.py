@@ -56,7 +56,7 @@ from mirosot_sim.planning import (
     plan_path,
 )
 from mirosot_sim.planning.trajectory import ReferencePoint
-from mirosot_sim.strategy.actions import RUN_IN_M
+from mirosot_sim.strategy.actions import PLANNED_RUN_IN_M, RUN_IN_M
 from mirosot_sim.strategy.commands import (
     Command,
     FollowWaypoints,
@@ -87,7 +87,8 @@ FOLLOW_THROUGH_S = 0.25
 #: the curvature its control points give it: the robot would still be turning at contact, and
 #: its turning face would drag the ball sideways (about 2.6 rad/s and 4 degrees before).
 RUN_IN_ENTRY_M = 0.03
-LINE_ACROSS_M = 0.03
+LINE_ACROSS_M = 0.04
+PLANNED_LINE_ACROSS_M = 0.03  # ... for a strike by the planned approach (PlanTo.planned)
 STRIKE_FOLLOW_THROUGH_M = 0.10
 #: The run-in's line tracking: omega = -v (LINE_GAIN_Y e_y) - LINE_GAIN_THETA e_theta (1/m^2,
 #: 1/s) with e_y the signed distance to the line and e_theta the heading error: heading first
@@ -566,31 +567,43 @@ class StrikeExecutor:
         heading_error = angle_diff(pose[2], cmd.theta)
         on_line = abs(across) <= ON_LINE_M and abs(heading_error) <= ON_LINE_RAD
         last = self.at
+        planned = cmd.planned
+        run_in_m = PLANNED_RUN_IN_M if planned else RUN_IN_M
         if last is None or math.hypot(cmd.x - last[0], cmd.y - last[1]) > NEW_STRIKE_M:
             # a new strike: too near for a plan onto the line and a run-in, the plan goes to
-            # the contact point itself and its follow-through strikes (the paper's hit)
-            self.direct = (
-                not on_line
-                and -(RUN_IN_M + RUN_IN_PLAN_M) < along <= 0.0
-                and abs(across) <= 2.0 * LINE_ACROSS_M
-            )
+            # the contact point itself and its follow-through strikes (the paper's hit); a
+            # planned one only from close behind it (it may start anywhere round the ball)
+            if planned:
+                self.direct = (
+                    not on_line
+                    and -(run_in_m + RUN_IN_PLAN_M) < along <= 0.0
+                    and abs(across) <= 2.0 * PLANNED_LINE_ACROSS_M
+                )
+            else:
+                self.direct = not on_line and -along < RUN_IN_M + RUN_IN_PLAN_M
         self.at = (cmd.x, cmd.y)
         follower = self.follower
         if self.direct:
             self.run_in = False
             return follower.drive(tick, t_s, pose, velocity, replace(cmd, strike=False), scene, row)
-        entry = RUN_IN_M + (2.0 if self.run_in else 1.0) * RUN_IN_ENTRY_M  # hysteresis
-        if self.run_in and along > STRIKE_FOLLOW_THROUGH_M:
-            self.run_in = False  # past the contact point: the ball was struck or it moved on
-        if (on_line and along <= 0.0) or (
-            -entry <= along <= (STRIKE_FOLLOW_THROUGH_M if self.run_in else 0.0)
-            and (self.run_in or abs(across) <= LINE_ACROSS_M)
-        ):
+        entry = run_in_m + (2.0 if self.run_in else 1.0) * RUN_IN_ENTRY_M  # hysteresis
+        if planned:
+            if self.run_in and along > STRIKE_FOLLOW_THROUGH_M:
+                self.run_in = False  # past the contact point: struck, or the ball moved on
+            enter = (on_line and along <= 0.0) or (
+                -entry <= along <= (STRIKE_FOLLOW_THROUGH_M if self.run_in else 0.0)
+                and (self.run_in or abs(across) <= PLANNED_LINE_ACROSS_M)
+            )
+        else:
+            enter = on_line or (along >= -entry and (self.run_in or abs(across) <= LINE_ACROSS_M))
+        if enter:
             # on the line and facing the aim already, no plan is needed (a short one from
             # rest can be slow to start): the run along it speeds up within traction
             self.run_in = True
             follower.ref = None
             motion = self.motion
+            if along > STRIKE_FOLLOW_THROUGH_M:
+                return motion.stop()
             v = cmd.speed_mps * math.cos(heading_error)
             omega = -LINE_GAIN_THETA * math.sin(heading_error)
             if along < -LINE_HOLD_M:  # the last stretch holds the heading only
@@ -598,7 +611,7 @@ class StrikeExecutor:
             v, omega = motion.within_traction(v, omega)
             return motion.wheels(v, omega)
         self.run_in = False
-        run_in = PlanTo(cmd.x - RUN_IN_M * c, cmd.y - RUN_IN_M * s, cmd.theta, cmd.speed_mps)
+        run_in = PlanTo(cmd.x - run_in_m * c, cmd.y - run_in_m * s, cmd.theta, cmd.speed_mps)
         return follower.drive(tick, t_s, pose, velocity, run_in, scene, row)
 
 

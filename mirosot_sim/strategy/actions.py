@@ -48,7 +48,10 @@ IN_LINE_SPEED_MPS = 0.3
 STRIKE_ROOM_M = 0.05
 #: The strike's final approach: the plan ends this far (m) behind the contact point on the line
 #: of the hit, the robot runs the rest straight at the hit speed (:mod:`mirosot_sim.match.pilot`).
-RUN_IN_M = 0.15
+RUN_IN_M = 0.10
+#: ... and that of a strike by the planned approach (m): its plan comes onto the line from
+#: anywhere round the ball, and ends turning harder.
+PLANNED_RUN_IN_M = 0.15
 STRIKING_ALIGNED_COS = math.cos(math.radians(60.0))  # ... and keeps striking within this
 #: A ball estimated slower than this (m/s) is taken to be at rest: the estimator's velocity
 #: noise on a still ball (a few cm/s) would otherwise move the intercept point around.
@@ -270,7 +273,12 @@ def hit_command(
                 return detour  # clear already (most ticks): the same pose
             return GoToPose(tx, ty, detour.theta, detour.speed_mps)
     return PlanTo(
-        ball[0] - d * math.cos(theta2), ball[1] - d * math.sin(theta2), theta2, vs, strike=True
+        ball[0] - d * math.cos(theta2),
+        ball[1] - d * math.sin(theta2),
+        theta2,
+        vs,
+        strike=True,
+        planned=planned,
     )
 
 
@@ -289,7 +297,7 @@ def plan_clears_ball(
     field: Field | None = None,
     striking: bool = False,
 ) -> bool:
-    """Whether the pilot's plan from ``robot`` to the strike's run-in point (RUN_IN_M behind
+    """Whether the pilot's plan from ``robot`` to the strike's run-in point (PLANNED_RUN_IN_M behind
     the contact point on the line of the hit, heading ``theta2``, at ``vs`` m/s) keeps the
     robot's corners clear of the ball: the paper's cubic (Fig. 5, as the pilot shapes it with
     the hit speed clamped to what the hop allows) sampled along u, each point at least half a
@@ -299,7 +307,7 @@ def plan_clears_ball(
     field). Then the strike is planned from where the robot is; otherwise it goes round the
     ball first (:func:`approach`). ``striking``: a strike under way keeps going with no room
     beyond the corners' (hysteresis: the re-planned cubic moves with the estimates)."""
-    back = k.contact + RUN_IN_M
+    back = k.contact + PLANNED_RUN_IN_M
     c2, s2 = math.cos(theta2), math.sin(theta2)
     sx, sy = ball[0] - back * c2, ball[1] - back * s2
     px, py = robot.x, robot.y
@@ -741,9 +749,9 @@ def strike_time(
         return run_time(gap, robot.speed, vs, config)
     from mirosot_sim.strategy.travel import travel_time  # travel builds on the planner
 
-    back = offset + RUN_IN_M
+    back = offset + PLANNED_RUN_IN_M
     run_in = (ball[0] - back * c, ball[1] - back * s, direction)
-    return travel_time(robot, run_in, vs, config) + RUN_IN_M / vs
+    return travel_time(robot, run_in, vs, config) + PLANNED_RUN_IN_M / vs
 
 
 def run_time(distance: float, v0: float, vs: float, config: Config) -> float:

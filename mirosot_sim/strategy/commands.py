@@ -55,6 +55,8 @@ class PlanTo:
     This is the paper's problem: S = (x, y), theta2 = ``theta``, vs = ``speed_mps``.
     ``strike``: (x, y) is where the robot's centre meets the ball; the pilot's plan ends on a
     straight run-in along ``theta`` at ``speed_mps`` through it (its final approach).
+    ``planned``: a strike by the planned approach (``actions.hit_command``'s): its run-in is
+    ``actions.PLANNED_RUN_IN_M`` long and entered only from behind the contact point.
     """
 
     x: float
@@ -63,6 +65,7 @@ class PlanTo:
     speed_mps: float
     method: str | None = None  # paper | min-time | fast; None: the config's planner.method
     strike: bool = False
+    planned: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -115,6 +118,7 @@ def mirrored(command: Command) -> Command:
             command.speed_mps,
             command.method,
             command.strike,
+            command.planned,
         )
     if isinstance(command, FollowWaypoints):
         return FollowWaypoints(tuple((-x, -y) for x, y in command.points), command.speed_mps)
