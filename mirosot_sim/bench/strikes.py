@@ -258,12 +258,16 @@ def min_time_s(situation: Situation, config: Config) -> float:
     return tau
 
 
-def run_strike(situation: Situation, config: Config, timeout_s: float = 5.0) -> Strike:
-    """Play one situation and measure its strike."""
+def run_strike(
+    situation: Situation, config: Config, timeout_s: float = 5.0, planned: bool = True
+) -> Strike:
+    """Play one situation and measure its strike (``planned``: by the planned approach,
+    ``Striker.planned``; else as the matches strike)."""
     wall0 = time.perf_counter()
     match = Match(scenario_for(situation, config, timeout_s))
     watch = _ContactWatch(match)
     pilot, striker = match.pilots[ROBOT], match.teams[team_of(ROBOT)].strikers[ROBOT]
+    striker.planned = planned
     out = Strike()
     planned = math.nan
     est_heading = math.nan
@@ -413,13 +417,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--aim-spread-deg", type=float, default=30.0)
     parser.add_argument("--timeout", type=float, default=5.0, help="simulated s per strike")
     parser.add_argument("--details", action="store_true", help="also print every strike")
+    parser.add_argument(
+        "--approach",
+        choices=("planned", "orbit"),
+        default="planned",
+        help="the planned approach (Striker.planned) or the matches' (orbit first)",
+    )
     args = parser.parse_args(argv)
     visions = {"on": (True,), "off": (False,), "both": (True, False)}[args.vision]
     kw = {"aim_spread_deg": args.aim_spread_deg, "speed_mps": args.speed}
     for kind, vision, cases in groups(args.n, args.seed, visions, args.moving_speeds, **kw):
         config = bench_config(vision)
-        strikes = [run_strike(c, config, args.timeout) for c in cases]
+        planned = args.approach == "planned"
+        strikes = [run_strike(c, config, args.timeout, planned) for c in cases]
         out: dict[str, Any] = {"benchmark": "strikes", "ball": kind, "vision": vision}
+        out["approach"] = args.approach
         out["ball_speeds_mps"] = sorted({round(math.hypot(*c.ball_velocity), 3) for c in cases})
         out["speed_asked_mps"] = args.speed
         out.update(summary(strikes))

@@ -598,10 +598,13 @@ class Striker:
     (a script's or a strategy's, which the match loop resolves) alike.
     """
 
-    __slots__ = ("_age", "_kept", "_point", "_tau", "striking")
+    __slots__ = ("_age", "_kept", "_point", "_tau", "planned", "striking")
 
     def __init__(self) -> None:
         self.striking = False  # the last hit command was the strike itself (a PlanTo)
+        #: ``HitBall`` strikes by the planned approach (``hit_command``'s ``planned``): off by
+        #: default, as it does not yet hold the matches' floors (docs/design.md, the strike)
+        self.planned = False
         self._kept: PlanTo | GoToPose | None = None  # the strike or line-up being driven to
         self._point: tuple[float, float] | None = None  # the moving ball's meeting point
         self._tau: float | None = None  # the moving ball's meeting time (s), last timed
@@ -653,14 +656,17 @@ class Striker:
 
     def resolve(self, view: TeamView, robot: RobotView, hit: HitBall) -> PlanTo | GoToPose:
         """The command that carries out a ``HitBall`` now: strike the ball where the robot
-        meets it (:meth:`meeting`), by the planned approach (``hit_command``'s ``planned``)."""
-        ball = self.meeting(view, robot, hit.ball_speed_mps, hit.target, hit.direction)
+        meets it (:meth:`meeting`), by the planned approach when ``planned``."""
+        if self.planned:
+            ball = self.meeting(view, robot, hit.ball_speed_mps, hit.target, hit.direction)
+        else:
+            ball = self.meeting(view, robot, hit.ball_speed_mps)
         if hit.target is not None:
             aim = hit.target
         else:
             assert hit.direction is not None  # HitBall's contract: a target or a direction
             aim = (ball[0] + math.cos(hit.direction), ball[1] + math.sin(hit.direction))
-        return self.hit(ball, aim, hit.ball_speed_mps, view, robot, planned=True)
+        return self.hit(ball, aim, hit.ball_speed_mps, view, robot, planned=self.planned)
 
     def meeting(
         self,
@@ -688,7 +694,7 @@ class Striker:
         if self.striking:
             vs = hit_speed_for(ball_speed, view.config, view.field)
             d = contact_offset(view.config, view.field)
-            tau = 0.0 if self._tau is None else self._tau
+            tau = 0.0 if self._tau is None or (target is None and direction is None) else self._tau
             for _ in range(INTERCEPT_ITERATIONS):
                 px, py = predict_ball(view, min(tau, INTERCEPT_HORIZON_S))
                 tau = strike_time(robot, (px, py), d, vs, view.config, target, direction)
