@@ -58,7 +58,12 @@ from mirosot_sim.match.pilot import Pilot
 from mirosot_sim.match.scenario import Scenario, StartState, TeamSpec
 from mirosot_sim.match.script import Hit, ScriptCommand
 from mirosot_sim.planning import Limits, plan_path
-from mirosot_sim.strategy.actions import PLANNED_RUN_IN_M, contact_offset, hit_speed_for
+from mirosot_sim.strategy.actions import (
+    PLANNED_RUN_IN_M,
+    RUN_IN_M,
+    contact_offset,
+    hit_speed_for,
+)
 from mirosot_sim.strategy.commands import PlanTo
 from mirosot_sim.teams import team_of
 
@@ -269,15 +274,15 @@ def run_strike(
     pilot, striker = match.pilots[ROBOT], match.teams[team_of(ROBOT)].strikers[ROBOT]
     striker.planned = planned
     out = Strike()
-    planned = math.nan
+    planned_at = math.nan
     est_heading = math.nan
     while not match.done and watch.left is None:
         touched = watch.touch is not None
         est_heading = float(match.estimate.robot_pose[0, 2])  # what the pilot steers by now
         match.step()
         cmd = pilot.command
-        if math.isnan(planned) and striker.striking and isinstance(cmd, PlanTo) and not touched:
-            planned = _planned_contact(
+        if math.isnan(planned_at) and striker.striking and isinstance(cmd, PlanTo) and not touched:
+            planned_at = _planned_contact(
                 match.world.time_s, pilot, cmd, match.estimate.robot_pose[0].tolist()
             )
             out.hit_speed_mps = cmd.speed_mps
@@ -287,15 +292,16 @@ def run_strike(
     out.min_time_s = min_time_s(situation, config)
     if watch.left is None:
         return out
-    _measure(out, situation, watch, est_heading, planned)
+    _measure(out, situation, watch, est_heading, planned_at)
     return out
 
 
 def _planned_contact(t_s: float, pilot: Pilot, cmd: PlanTo, pose: Sequence[float]) -> float:
     """When the strike's first tick says the robot's centre will reach the contact point (s):
     its plan to the run-in point and the run-in at the hit speed, or the run-in from here."""
+    run_in = PLANNED_RUN_IN_M if cmd.planned else RUN_IN_M
     if pilot.plan is not None and not pilot.on_run_in:
-        return pilot.plan_t0 + pilot.plan.duration + PLANNED_RUN_IN_M / cmd.speed_mps
+        return pilot.plan_t0 + pilot.plan.duration + run_in / cmd.speed_mps
     gap = math.hypot(cmd.x - pose[0], cmd.y - pose[1])
     return t_s + gap / cmd.speed_mps
 
