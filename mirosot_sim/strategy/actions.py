@@ -16,6 +16,7 @@ from typing import NamedTuple
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
 from mirosot_sim.geometry import angle_diff
+from mirosot_sim.planning import Limits, cubic_control_points, paper_sides
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import GoToPose, HitBall, PlanTo
 
@@ -48,6 +49,9 @@ STRIKE_ROOM_M = 0.05
 #: The strike's final approach: the plan ends this far (m) behind the contact point on the line
 #: of the hit, the robot runs the rest straight at the hit speed (:mod:`mirosot_sim.match.pilot`).
 RUN_IN_M = 0.10
+#: ... and that of a strike by the planned approach (m): its plan comes onto the line from
+#: anywhere round the ball, and ends turning harder.
+PLANNED_RUN_IN_M = 0.15
 STRIKING_ALIGNED_COS = math.cos(math.radians(60.0))  # ... and keeps striking within this
 #: A ball estimated slower than this (m/s) is taken to be at rest: the estimator's velocity
 #: noise on a still ball (a few cm/s) would otherwise move the intercept point around.
@@ -83,6 +87,8 @@ class _HitConstants(NamedTuple):
     run_up: float  # the line-up point's distance behind the ball (m)
     decel: float  # the ball's rolling deceleration (m/s^2)
     ball_radius: float  # m
+    limits: Limits  # the planner's
+    wall_margin: float  # r_m of the avoidance's boundary (Eq. 21a): half a diagonal and delta
 
 
 def _constants(config: Config, field: Field | None = None) -> _HitConstants:
@@ -114,6 +120,8 @@ def _hit_constants(config: Config) -> _HitConstants:
         run_up=contact + RUN_UP_M,
         decel=config.ball.rolling_friction * config.physics.gravity_mps2,
         ball_radius=config.ball.diameter_m / 2.0,
+        limits=Limits.from_config(config.planner),
+        wall_margin=half * SQRT2 + config.planner.safety_factor_m,
     )
     return consts
 
@@ -213,6 +221,7 @@ def hit_command(
     robot: RobotView | None = None,
     striking: bool = False,
     ball_velocity: tuple[float, float] = (0.0, 0.0),
+    planned: bool = False,
 ) -> PlanTo | GoToPose:
     """A strike (``PlanTo.strike``) that meets the ball at ``ball`` and sends it towards
     ``aim`` at the wanted ball speed; ``ball_velocity``: the ball's there and then (m/s), for
@@ -223,7 +232,10 @@ def hit_command(
     would push the ball into the wall (it cannot get between them). With ``robot``, a robot
     that is not behind the ball first goes round it (:func:`approach`): a path from in front
     of the ball to the contact point would run through the ball. With both, the points of
-    that detour are kept where a robot can stand (``Field.nearest_clear_point``).
+    that detour are kept where a robot can stand (``Field.nearest_clear_point``). ``planned``:
+    a robot strikes from where it is whenever the pilot's plan onto
+    the line of the hit clears the ball and the walls (:func:`plan_clears_ball`), and goes
+    round the ball only where it does not.
     """
     wanted = math.atan2(aim[1] - ball[1], aim[0] - ball[0])
     theta2, vs = strike_for(wanted, ball_speed, ball_velocity, config, field)
@@ -239,6 +251,12 @@ def hit_command(
             run_up = back_line_reach(ball, theta2, run_up, turn, field)
         room = min(RUN_IN_M + STRIKE_ROOM_M, max(run_up - d - LINE_UP_SLACK_M, 0.0))
         detour = approach(robot, ball, theta2, d, size, striking, room, run_up)
+        if (
+            planned
+            and detour is not None
+            and plan_clears_ball(robot, ball, theta2, vs, k, field, striking)
+        ):
+            detour = None  # the plan onto the line of the hit goes round the ball itself
         if detour is not None:
             if field is None:
                 return detour
@@ -255,8 +273,71 @@ def hit_command(
                 return detour  # clear already (most ticks): the same pose
             return GoToPose(tx, ty, detour.theta, detour.speed_mps)
     return PlanTo(
-        ball[0] - d * math.cos(theta2), ball[1] - d * math.sin(theta2), theta2, vs, strike=True
+        ball[0] - d * math.cos(theta2),
+        ball[1] - d * math.sin(theta2),
+        theta2,
+        vs,
+        strike=True,
+        planned=planned,
     )
+
+
+#: Parameters at which a planned approach is checked against the ball.
+CLEARANCE_U = tuple(i / 15.0 for i in range(1, 15))
+#: Room (m) a planned approach keeps between the robot's half diagonal and the ball.
+BALL_CLEARANCE_M = 0.015
+
+
+def plan_clears_ball(
+    robot: RobotView,
+    ball: tuple[float, float],
+    theta2: float,
+    vs: float,
+    k: _HitConstants,
+    field: Field | None = None,
+    striking: bool = False,
+) -> bool:
+    """Whether the pilot's plan from ``robot`` to the strike's run-in point (PLANNED_RUN_IN_M behind
+    the contact point on the line of the hit, heading ``theta2``, at ``vs`` m/s) keeps the
+    robot's corners clear of the ball: the paper's cubic (Fig. 5, as the pilot shapes it with
+    the hit speed clamped to what the hop allows) sampled along u, each point at least half a
+    diagonal, a ball radius and BALL_CLEARANCE_M from the ball's centre, and with ``field``
+    inside the walls by the avoidance's boundary margin r_m (where the run-in point is: the
+    pilot's avoidance would otherwise hold the robot rather than follow a path out of the
+    field). Then the strike is planned from where the robot is; otherwise it goes round the
+    ball first (:func:`approach`). ``striking``: a strike under way keeps going with no room
+    beyond the corners' (hysteresis: the re-planned cubic moves with the estimates)."""
+    back = k.contact + PLANNED_RUN_IN_M
+    c2, s2 = math.cos(theta2), math.sin(theta2)
+    sx, sy = ball[0] - back * c2, ball[1] - back * s2
+    px, py = robot.x, robot.y
+    limits = k.limits
+    v0 = min(max(robot.speed, 0.0), limits.vmax)
+    hop = math.hypot(sx - px, sy - py)
+    if hop < 1e-3:
+        return True
+    vs = min(vs, limits.vmax, math.sqrt(v0 * v0 + 2.0 * limits.at_max * RUN_ACCEL_SHARE * hop))
+    d1, d2, _ = paper_sides((px, py), robot.theta, (sx, sy), theta2, v0, vs, limits)
+    if d1 <= 0.0 and d2 <= 0.0:
+        return False
+    margin = k.wall_margin
+    if field is not None and not field.clear_of_walls(sx, sy, margin):
+        field = None  # a target by the wall: the pilot does not keep the boundary either
+    cp = cubic_control_points((px, py), robot.theta, (sx, sy), theta2, d1, d2)
+    (ax, ay), (bx, by), (cx, cy), (ex, ey) = cp.tolist()
+    need = k.turn + k.ball_radius + (0.0 if striking else BALL_CLEARANCE_M)
+    need2 = need * need
+    qx, qy = ball
+    for u in CLEARANCE_U:
+        w = 1.0 - u
+        b0, b1, b2, b3 = w * w * w, 3.0 * w * w * u, 3.0 * w * u * u, u * u * u
+        x = b0 * ax + b1 * bx + b2 * cx + b3 * ex - qx
+        y = b0 * ay + b1 * by + b2 * cy + b3 * ey - qy
+        if x * x + y * y < need2:
+            return False
+        if field is not None and not field.clear_of_walls(x + qx, y + qy, margin):
+            return False
+    return True
 
 
 def back_line_reach(
@@ -517,10 +598,13 @@ class Striker:
     (a script's or a strategy's, which the match loop resolves) alike.
     """
 
-    __slots__ = ("_age", "_kept", "_point", "_tau", "striking")
+    __slots__ = ("_age", "_kept", "_point", "_tau", "planned", "striking")
 
     def __init__(self) -> None:
         self.striking = False  # the last hit command was the strike itself (a PlanTo)
+        #: ``HitBall`` strikes by the planned approach (``hit_command``'s ``planned``): off by
+        #: default, as it does not yet hold the matches' floors (docs/design.md, the strike)
+        self.planned = False
         self._kept: PlanTo | GoToPose | None = None  # the strike or line-up being driven to
         self._point: tuple[float, float] | None = None  # the moving ball's meeting point
         self._tau: float | None = None  # the moving ball's meeting time (s), last timed
@@ -534,14 +618,24 @@ class Striker:
         view: TeamView,
         robot: RobotView,
         ball_velocity: tuple[float, float] | None = None,
+        planned: bool = False,
     ) -> PlanTo | GoToPose:
         """:func:`hit_command` on the view's field for this robot, now, meeting the ball at
         ``ball`` moving at ``ball_velocity`` (None: as it will when it has rolled there from
-        where the view has it, :func:`ball_velocity_at`)."""
+        where the view has it, :func:`ball_velocity_at`); ``planned``: the planned approach
+        (``hit_command``'s)."""
         if ball_velocity is None:
             ball_velocity = ball_velocity_at(view, ball)
         cmd = hit_command(
-            ball, aim, ball_speed, view.config, view.field, robot, self.striking, ball_velocity
+            ball,
+            aim,
+            ball_speed,
+            view.config,
+            view.field,
+            robot,
+            self.striking,
+            ball_velocity,
+            planned,
         )
         self.striking = isinstance(cmd, PlanTo)
         last = self._kept
@@ -562,16 +656,26 @@ class Striker:
 
     def resolve(self, view: TeamView, robot: RobotView, hit: HitBall) -> PlanTo | GoToPose:
         """The command that carries out a ``HitBall`` now: strike the ball where the robot
-        meets it (:meth:`meeting`)."""
-        ball = self.meeting(view, robot, hit.ball_speed_mps)
+        meets it (:meth:`meeting`), by the planned approach when ``planned``."""
+        if self.planned:
+            ball = self.meeting(view, robot, hit.ball_speed_mps, hit.target, hit.direction)
+        else:
+            ball = self.meeting(view, robot, hit.ball_speed_mps)
         if hit.target is not None:
             aim = hit.target
         else:
             assert hit.direction is not None  # HitBall's contract: a target or a direction
             aim = (ball[0] + math.cos(hit.direction), ball[1] + math.sin(hit.direction))
-        return self.hit(ball, aim, hit.ball_speed_mps, view, robot)
+        return self.hit(ball, aim, hit.ball_speed_mps, view, robot, planned=self.planned)
 
-    def meeting(self, view: TeamView, robot: RobotView, ball_speed: float) -> tuple[float, float]:
+    def meeting(
+        self,
+        view: TeamView,
+        robot: RobotView,
+        ball_speed: float,
+        target: tuple[float, float] | None = None,
+        direction: float | None = None,
+    ) -> tuple[float, float]:
         """Where the robot meets the ball: where it is, at rest; a moving ball where it will
         be when the robot gets there. On the strike's line that is the run to it at up to the
         hit speed (:func:`run_time`, two fixed-point steps on the predicted path, no planner);
@@ -590,11 +694,10 @@ class Striker:
         if self.striking:
             vs = hit_speed_for(ball_speed, view.config, view.field)
             d = contact_offset(view.config, view.field)
-            tau = 0.0
+            tau = 0.0 if self._tau is None or (target is None and direction is None) else self._tau
             for _ in range(INTERCEPT_ITERATIONS):
-                px, py = predict_ball(view, tau)
-                gap = max(math.hypot(px - robot.x, py - robot.y) - d, 0.0)
-                tau = run_time(gap, robot.speed, vs, view.config)
+                px, py = predict_ball(view, min(tau, INTERCEPT_HORIZON_S))
+                tau = strike_time(robot, (px, py), d, vs, view.config, target, direction)
             self._tau, self._age = tau, 0
             point = predict_ball(view, min(tau, INTERCEPT_HORIZON_S))
         else:
@@ -619,6 +722,42 @@ class Striker:
         self._tau = max(self._tau - dt, 0.0)
         self._age += 1
         return predict_ball(view, min(self._tau, INTERCEPT_HORIZON_S))
+
+
+def strike_time(
+    robot: RobotView,
+    ball: tuple[float, float],
+    offset: float,
+    vs: float,
+    config: Config,
+    target: tuple[float, float] | None = None,
+    direction: float | None = None,
+) -> float:
+    """Seconds until ``robot`` strikes a ball at ``ball`` (contact ``offset`` m behind it along
+    the hit: towards ``target``, or along ``direction`` rad): on the line of the hit already
+    (within 2 LINE_TOLERANCE_M, heading within acos(ALIGNED_COS), behind the contact point),
+    the straight run to it (:func:`run_time`); otherwise the pilot's plan to the run-in point
+    (the planner's own travel time, :func:`~mirosot_sim.strategy.travel.travel_time`) and the
+    run-in at the hit speed. Without an aim, the straight run."""
+    gap = max(math.hypot(ball[0] - robot.x, ball[1] - robot.y) - offset, 0.0)
+    if target is not None:
+        direction = math.atan2(target[1] - ball[1], target[0] - ball[0])
+    if direction is None:
+        return run_time(gap, robot.speed, vs, config)
+    c, s = math.cos(direction), math.sin(direction)
+    dx, dy = robot.x - ball[0], robot.y - ball[1]
+    along, across = dx * c + dy * s, -dx * s + dy * c
+    if (
+        along <= -offset
+        and abs(across) <= 2.0 * LINE_TOLERANCE_M
+        and math.cos(robot.theta - direction) >= ALIGNED_COS
+    ):
+        return run_time(gap, robot.speed, vs, config)
+    from mirosot_sim.strategy.travel import travel_time  # travel builds on the planner
+
+    back = offset + PLANNED_RUN_IN_M
+    run_in = (ball[0] - back * c, ball[1] - back * s, direction)
+    return travel_time(robot, run_in, vs, config) + PLANNED_RUN_IN_M / vs
 
 
 def run_time(distance: float, v0: float, vs: float, config: Config) -> float:
