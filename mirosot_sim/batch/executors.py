@@ -117,7 +117,13 @@ class LocalExecutor:
         broken = False
 
         def give(job: Job) -> None:
-            future = pool.submit(play_job, job)
+            nonlocal broken
+            try:
+                future = pool.submit(play_job, job)
+            except BrokenProcessPool:  # a worker died before any of its futures said so
+                unfinished.append(job)
+                broken = True
+                return
             futures[future] = job
             not_done.add(future)
 
