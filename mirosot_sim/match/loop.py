@@ -308,6 +308,11 @@ class Match:
         """The robots held now."""
         return frozenset(self._held)
 
+    @property
+    def scripted(self) -> frozenset[str]:
+        """The robots whose command comes from the scenario's script now."""
+        return frozenset(self._overrides)
+
     def add_event(self, event: Event) -> None:
         """Add an event from outside the referee (the network's placements) to the record."""
         self.events.append(event)

@@ -105,7 +105,7 @@ class LiveSource(Source):
     def robot_info(self, robot_id: str) -> tuple[list[str], list[float]]:
         pilot = self.match.pilots[robot_id]
         lines = [f"{robot_id}  (tick {pilot.tick})", f"command: {_short(pilot.command)}"]
-        if robot_id in self.match.overrides:
+        if robot_id in self.match.scripted:
             lines.append("  (from the scenario's script)")
         plan = pilot.plan
         profile: list[float] = []

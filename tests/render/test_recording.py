@@ -224,6 +224,19 @@ def test_placements_made_by_hand_replay_as_script_lines(tmp_path: Path) -> None:
     assert untouched.digest != by_hand.digest
 
 
+def test_the_robot_panel_says_command_plan_and_where_the_command_comes_from() -> None:
+    from mirosot_sim.render.sources import LiveSource
+
+    source = LiveSource(lambda seed: Match(load_scenario(KICKOFF), seed=seed, duration_s=1.0))
+    for _ in range(20):
+        source.step()
+    lines, _profile = source.robot_info("home2")
+    assert lines[0].startswith("home2")
+    assert any(line.startswith("command: ") for line in lines)
+    assert not any("script" in line for line in lines)  # the default team's own command
+    assert source.match.scripted == frozenset()
+
+
 def test_a_robot_placed_outside_the_walls_is_a_scenario_error(tmp_path: Path) -> None:
     path = tmp_path / "bad.yaml"
     path.write_text(
