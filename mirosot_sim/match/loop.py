@@ -579,6 +579,9 @@ class Match:
                         pass
         except StrategyError:
             pass  # step ended the match with the error in its result
+        except KeyboardInterrupt:  # a stop signal between two ticks: the observers still end
+            self._end("interrupted")
+            raise
         self._end(None)  # when there was nothing to play (step ends a match played out)
         return self.result()
 
