@@ -27,9 +27,8 @@ if TYPE_CHECKING:
     from mirosot_sim.strategy.faults import StrategyError
 
 
-def register(sub: Any) -> None:
-    p = sub.add_parser("run", help="play a scenario (a scripted match) headless")
-    p.add_argument("scenario", metavar="SCENARIO.yaml")
+def add_config_argument(p: Any) -> None:
+    """``--config FILE`` (repeatable): config overrides after the scenario's own."""
     p.add_argument(
         "--config",
         action="append",
@@ -37,6 +36,12 @@ def register(sub: Any) -> None:
         metavar="FILE",
         help="config override file(s), applied after the scenario's own",
     )
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser("run", help="play a scenario (a scripted match) headless")
+    p.add_argument("scenario", metavar="SCENARIO.yaml")
+    add_config_argument(p)
     add_match_arguments(p)
     p.set_defaults(func=run)
 

@@ -17,20 +17,14 @@ import sys
 from typing import Any
 
 from mirosot_sim.cli.argtypes import number
-from mirosot_sim.cli.run import add_play_arguments
+from mirosot_sim.cli.run import add_config_argument, add_play_arguments
 from mirosot_sim.errors import InputError
 
 
 def register(sub: Any) -> None:
     p = sub.add_parser("watch", help="watch a match in a live window: pause, step, place the ball")
     p.add_argument("scenario", metavar="SCENARIO.yaml")
-    p.add_argument(
-        "--config",
-        action="append",
-        default=[],
-        metavar="FILE",
-        help="config override file(s), applied after the scenario's own",
-    )
+    add_config_argument(p)
     add_play_arguments(p)
     add_window_arguments(p)
     p.set_defaults(func=run)
