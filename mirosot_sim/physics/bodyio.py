@@ -1,19 +1,22 @@
 """One numpy array of every body's state, read from and written to pymunk in one call each.
 
-The *state buffer* is pymunk.batch's float array seen as a (bodies, 6) numpy array of rows
-``[angle, x, y, vx, vy, omega]`` (SI units) in pymunk's body iteration order. :meth:`read`
-refreshes it from the space after a step, :meth:`write` pushes it into the space before one.
+The *state rows* of a space are a (bodies, 6) numpy array of rows ``[angle, x, y, vx, vy,
+omega]`` (SI units: rad, m, m/s, rad/s) in pymunk's body iteration order, usually one slot of a
+batch's (worlds, bodies, 6) buffer. :meth:`BodyIO.read` refreshes them from the space after a
+step, :meth:`BodyIO.write` pushes them into the space before one.
 
 ``pymunk.batch.get_space_bodies`` / ``set_space_bodies`` do this, but each call spends more time
 in Python (allocating the C call's argument struct, looking up the C iterator functions) than in
 C: about 2.5 of the 4 microseconds a physics step spends on them. With ``fast=True`` (the
-default) this class builds that argument struct once and calls the same C function
-(``cpSpaceEachBody`` with pymunk's batch iterators) directly. It reaches into pymunk's private
+default) this class builds that argument struct once, with a float array whose memory is the
+state rows themselves, and calls the same C function (``cpSpaceEachBody`` with pymunk's batch
+iterators) directly: nothing is copied. It reaches into pymunk's private
 names to do so (``pymunk._chipmunk``, ``Space._space``, ``Buffer._float_arr``), so it checks at
 construction that the fast calls produce exactly what the public ones do, and falls back to the
 public functions if anything is missing or different (pymunk is pinned to 7.x).
 
-:func:`space_stepper` does the same for ``Space.step``: see there.
+:func:`space_stepper` does the same for ``Space.step``: see there; :func:`space_advancer`
+puts write, step and read together in one call.
 """
 
 from __future__ import annotations
@@ -50,42 +53,70 @@ def check_layout() -> None:
 
 
 class BodyIO:
-    """The state buffer of a space whose set of bodies no longer changes.
+    """The state rows of a space whose set of bodies no longer changes.
 
-    ``read()`` refreshes the buffer from the space (after a step), ``write()`` pushes it into the
-    bodies (before a step); ``fast`` tells which implementation they are.
+    ``state`` is the memory the rows live in: a C-contiguous (bodies, 6) array, world ``b``'s
+    slot of a batch's buffer (a new array when not given); it is filled from the space here.
+    ``read()`` refreshes it from the space (after a step), ``write()`` pushes it into the bodies
+    (before a step); ``fast`` tells which implementation they are. The fast calls hand
+    chipmunk a float array of pymunk's batch API whose memory *is* ``state`` (no copy); the
+    public ones go through a :class:`pymunk.batch.Buffer` and copy.
     """
 
-    def __init__(self, space: pymunk.Space, fast: bool = True) -> None:
+    def __init__(
+        self, space: pymunk.Space, state: FloatArray | None = None, fast: bool = True
+    ) -> None:
         check_layout()
         self.space = space
         self.buffer = pb.Buffer()
         pb.get_space_bodies(space, FIELDS, self.buffer)
-        # The array is filled once to its final size, so pymunk never reallocates it: the view
-        # stays valid as long as no body is added or removed.
-        self.state: FloatArray = np.frombuffer(self.buffer.float_buf(), dtype=np.float64).reshape(
-            -1, STATE_COLUMNS
-        )
+        rows = self._buffer_rows()
+        self.bodies = len(rows)
+        if state is None:
+            state = np.empty_like(rows)
+        if state.shape != rows.shape or not state.flags.c_contiguous:
+            raise ValueError(f"the state rows must be a C-contiguous {rows.shape} array")
+        state[:] = rows
+        self.state: FloatArray = state
         self.read: Callable[[], None] = self.public_read
         self.write: Callable[[], None] = self.public_write
         self.fast = False
         if fast:
             self._setup_fast()
 
+    def _buffer_rows(self) -> FloatArray:
+        return np.frombuffer(self.buffer.float_buf(), dtype=np.float64).reshape(-1, STATE_COLUMNS)
+
+    def check_bodies(self) -> None:
+        """Raise if bodies were added to the space or removed since the rows were laid out."""
+        count = len(self.space.bodies) + 1  # and the static body
+        if count != self.bodies:
+            raise RuntimeError(
+                f"a world's bodies are fixed once it is built: its space has {count}, "
+                f"its state rows {self.bodies}"
+            )
+
     def public_read(self) -> None:
         self.buffer.clear()
         pb.get_space_bodies(self.space, FIELDS, self.buffer)
+        self.state[:] = self._buffer_rows()
 
     def public_write(self) -> None:
+        self._buffer_rows()[:] = self.state
         pb.set_space_bodies(self.space, FIELDS, self.buffer)
 
     def _setup_fast(self) -> None:
         try:
             from pymunk._chipmunk import ffi, lib
 
+            array = ffi.new("pmFloatArray *")
+            array.arr = ffi.cast("double *", self.state.ctypes.data)
+            # chipmunk grows the array when a push comes within two of ``max``: far beyond the
+            # rows, it never does (check_bodies keeps the pushes within them).
+            array.max = 1 << 30
+            array.num = self.state.size
             data = ffi.new("pmBatchedData *")
             data.fields = FIELDS.value
-            array = self.buffer._float_arr
             data.floatArray = array
             data.intArray = self.buffer._int_arr
             get_fn = ffi.addressof(lib, "pmSpaceBodyGetIteratorFuncBatched")
@@ -94,26 +125,27 @@ class BodyIO:
             space = self.space._space
         except (ImportError, AttributeError, TypeError):  # pragma: no cover - another pymunk
             return
+        state = self.state
+        keep = (array, data, state)  # the C structs and the memory they point to
 
         def fast_read() -> None:
             array.num = 0
             each(space, get_fn, data)
 
         def fast_write() -> None:
-            count = array.num
-            array.num = 0  # the setter reads from the start and counts up again
+            array.num = 0  # the setter reads from the start and counts up
             each(space, set_fn, data)
-            array.num = count
 
-        before = self.state.copy()
+        before = state.copy()
         fast_read()
-        same = np.array_equal(before, self.state)
+        same = array.num == state.size and np.array_equal(before, state)
         fast_write()
         self.public_read()
-        if same and np.array_equal(before, self.state):
+        if same and np.array_equal(before, state):
             self.read, self.write, self.fast = fast_read, fast_write, True
+            self._keep = keep
         else:  # pragma: no cover - pymunk changed underneath
-            self.state[:] = before
+            state[:] = before
             self.public_write()
 
 
@@ -127,9 +159,11 @@ def space_stepper(io: BodyIO) -> Callable[[float], None]:
     calls ``cpSpaceStep`` directly under the same lock, and hands over to ``space.step(0.0)``
     (chipmunk does not step for a zero ``dt``; pymunk still does its bookkeeping) only when
     there is something to check before the step or deferred work after it: never, in a world
-    built before its first step whose callbacks add and remove nothing. It reaches into pymunk's
-    private names (``Space._space``, ``_locked`` and the bookkeeping containers), so it checks
-    them and that a zero step leaves every body as it was, and else returns ``space.step``.
+    built before its first step whose callbacks add and remove nothing; after deferred work it
+    checks that the bodies are still those of the state rows (:meth:`BodyIO.check_bodies`). It
+    reaches into pymunk's private names (``Space._space``, ``_locked`` and the bookkeeping
+    containers), so it checks them and that a zero step leaves every body as it was, and else
+    returns ``space.step``.
     """
     space = io.space
     try:
@@ -147,6 +181,7 @@ def space_stepper(io: BodyIO) -> Callable[[float], None]:
     io.read()
     if not known or to_check or not np.array_equal(before, io.state):  # pragma: no cover
         return space.step
+    check = io.check_bodies
 
     def fast_step(dt: float) -> None:
         if to_check:  # bodies added since the last step: pymunk checks them
@@ -156,5 +191,39 @@ def space_stepper(io: BodyIO) -> Callable[[float], None]:
         space._locked = False
         if deferred[0] or deferred[1] or deferred[2]:  # callbacks asked for adds or removes
             space.step(0.0)
+            check()
 
+    fast_step.checks_bodies = True  # type: ignore[attr-defined]
     return fast_step
+
+
+def space_advancer(io: BodyIO, step: Callable[[float], None]) -> Callable[[float], None]:
+    """One physics step of ``io.space`` between its state rows: write them into the bodies,
+    ``step(dt)``, read them back, in one call.
+
+    The rows must stay those of the space's bodies (the fast read writes them in place):
+    :meth:`BodyIO.check_bodies` runs before the write whenever pymunk has new bodies to look
+    at, and :func:`space_stepper`'s step runs it after deferred adds and removes; with any
+    other ``step`` it runs before the write and after the step, every time.
+    """
+    write, read, check = io.write, io.read, io.check_bodies
+    to_check = getattr(io.space, "_bodies_to_check", None)
+    if to_check is None or not getattr(step, "checks_bodies", False):
+
+        def checked(dt: float) -> None:
+            check()
+            write()
+            step(dt)
+            check()
+            read()
+
+        return checked
+
+    def advance(dt: float) -> None:
+        if to_check:
+            check()
+        write()
+        step(dt)
+        read()
+
+    return advance

@@ -153,15 +153,34 @@ def wheel_loss_force(config: Config) -> float:
     return rolling + config.motor.drivetrain_friction_nm / rc.wheel_radius_m
 
 
-class RobotFleet:
-    """The N robots of a world: pymunk bodies, wheel probes and joints, and the wheel maths."""
+def _view(a: FloatArray, shape: tuple[int, ...]) -> FloatArray:
+    """``a`` reshaped without a copy (numpy raises if it would need one)."""
+    return np.reshape(a, shape, copy=False)
 
-    def __init__(self, config: Config, count: int, static_body: pymunk.Body | None = None) -> None:
-        """``static_body``: the ground the losses' friction holds the wheels to (the space's)."""
+
+class WheelBank:
+    """The wheel model of ``size`` worlds of ``count`` robots each, one set of numpy calls a
+    substep for all of them: the speed loops, the free speeds, the probes' rows and the wheels'
+    speeds (see the module's docstring), and the rows a snapshot shows.
+
+    The work array Z has a column per robot, world after world (world ``b``'s robots are columns
+    ``b * count`` to ``(b + 1) * count``), and one spare column when there is a single robot in
+    all: the speed loop's and the free speed's products then always have two columns or more,
+    and numpy takes the same path for them (BLAS's product, fused multiply-adds) whatever the
+    number of worlds. Every other product is taken world by world by numpy (``matmul`` over
+    the leading axis, or ``dot`` over one axis), and everything else is elementwise: a world's
+    bits do not depend on how many share the bank (``tests/physics/test_batch.py``).
+
+    ``state`` is the batch's state buffer (size, bodies, 6), world ``b``'s rows ``state[b]``:
+    the robots, the ball, the 2N probes (robot i's left and right), the static body.
+    """
+
+    def __init__(
+        self, config: Config, count: int, size: int, state: FloatArray | None = None
+    ) -> None:
         rc, mc = config.robot, config.motor
-        if static_body is None:
-            static_body = pymunk.Body(body_type=pymunk.Body.STATIC)
-        self.count = count
+        self.count, self.size = count, size
+        self.bodies = 3 * count + 2
         self.dt = config.physics.physics_dt_s
         self.mass = rc.mass_kg
         self.moment = robot_moment(rc.mass_kg, rc.size_m)
@@ -170,6 +189,212 @@ class RobotFleet:
         self.coupling = WheelCoupling.build(self.motor, self.dt, wheel_loss_force(config))
         #: Friction limit of one wheel (N): mu * m g / 2 (paper Eq. 17).
         self.wheel_force_limit_n = rc.ground_friction * rc.mass_kg * config.physics.gravity_mps2 / 2
+        self.probe_mass = PROBE_MASS_RATIO * self.mass
+        c = self.coupling
+        if state is None:
+            state = np.zeros((size, self.bodies, STATE_COLUMNS))
+        if state.shape != (size, self.bodies, STATE_COLUMNS):
+            raise ValueError(f"state buffer must be {(size, self.bodies, STATE_COLUMNS)}")
+        self.state = state
+
+        columns = count * size
+        self.columns = columns
+        width = columns + (columns == 1)
+        self.z = np.zeros((_Z_ROWS, width))
+        z = self.z
+        self._clip = clip_function()  # the motor commands' clip to [-1, 1], one call
+        self._dot = dot_function()  # the substep's matrix products, without numpy's dispatch
+        self._one = np.ones((2, width))
+        self._minus_one = -self._one
+        m = self.motor  # set-points are clipped to the maximum speed, times (u_ff/w + K)
+        self.max_target = m.max_speed_mps
+        self.offset_gain = m.feed_forward_per_mps + m.loop_gain_per_mps
+        self._e_theta = np.zeros(STATE_COLUMNS)
+        self._e_theta[ANGLE] = 1.0
+        self._e_theta[OMEGA] = self.dt
+        #: Worlds whose commands were set by set_motor_commands (no speed loop), their commands.
+        self.direct = np.zeros(size, dtype=bool)
+        self._any_direct = False
+        self._direct_u = np.zeros((2, width))
+        self._direct_columns = np.zeros((2, width), dtype=bool)
+        # The speed loop's unclipped command from [off, free, w] (the load the wheel felt in the
+        # last substep is (d / dt) (free - w)), and the free speed from [w, u] (rows out).
+        a_w, a_off, a_f = c.loop_row
+        self.mass_per_dt = c.solve_mass_kg / self.dt
+        self._loop_matrix = np.zeros((2, _W.stop))
+        self._free_matrix = np.zeros((2, _U.stop - _W.start))
+        for wheel in range(2):
+            self._loop_matrix[wheel, _OFFSET.start + wheel] = a_off
+            self._loop_matrix[wheel, _FREE.start + wheel] = a_f * self.mass_per_dt
+            self._loop_matrix[wheel, _W.start + wheel] = a_w - a_f * self.mass_per_dt
+            self._free_matrix[wheel, wheel] = c.wheel_mass_kg / c.solve_mass_kg
+            self._free_matrix[wheel, 2 + wheel] = c.drive_impulse_ns / c.solve_mass_kg
+        # Probe rows from Z: angle theta' + free dt / arm (it turns back to the heading theta'
+        # during the step, since pymunk moves bodies before it solves), omega = -free / arm.
+        rows = np.zeros((_Z_ROWS, 2 * STATE_COLUMNS))
+        for wheel in range(2):
+            col = wheel * STATE_COLUMNS
+            rows[_THETA, col + ANGLE] = 1.0
+            rows[_FREE.start + wheel, col + ANGLE] = self.dt / PROBE_ARM_M
+            rows[_FREE.start + wheel, col + OMEGA] = -1.0 / PROBE_ARM_M
+        self._probe_matrix = rows
+        push = np.zeros((2 * STATE_COLUMNS, 4))  # probe rows -> [fx_L, fy_L, fx_R, fy_R]
+        for wheel in range(2):
+            push[wheel * STATE_COLUMNS + VX, 2 * wheel] = -self.probe_mass / self.dt
+            push[wheel * STATE_COLUMNS + VY, 2 * wheel + 1] = -self.probe_mass / self.dt
+        self.push_matrix = push
+        self._trig = np.ones((size, count, 7))  # [cos, cos, sin, sin, 1, 1, 1] for the slip
+        self._slip_matrix = slip_matrix(self.half_track)
+
+        n = count
+        #: The robots' rows (size, N, 6) and the probes' (size, N, 12: left, right) of the state.
+        self.robot_rows = state[:, 0:n]
+        self.probe_rows = _view(state[:, n + 1 : 3 * n + 1], (size, n, 2 * STATE_COLUMNS))
+        #: The wheels' surface speeds (2, size, N): left, right.
+        self.wheel_speeds = _view(z[_W, :columns], (2, size, n))
+        self.pre_step, self.post_step = self._substep_functions()
+
+    # --- per substep ------------------------------------------------------------------------------
+    def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
+        """:attr:`pre_step` and :attr:`post_step` of every world at once, closures over the
+        arrays they use (a substep calls them once each; local names cost less than this
+        object's attributes). A batch of one takes the same products on 2-D views of the same
+        arrays (the calls numpy makes for each world are the same)."""
+        assert PROBE_ARM_M == 1.0, "post_step's -omega is the anchor speed of a 1 m arm only"
+        z, n, size, columns = self.z, self.count, self.size, self.columns
+        dot, negative, clip, copyto = self._dot, np.negative, self._clip, np.copyto
+        matmul = np.matmul if size > 1 else dot
+        robots = self.robot_rows if size > 1 else self.robot_rows[0]
+        probe_rows = self.probe_rows if size > 1 else self.probe_rows[0]
+        shape = (size, n) if size > 1 else (n,)
+        ztheta = _view(z[_THETA, :columns], shape)
+        zt = _view(z[:, :columns].T, (*shape, _Z_ROWS))
+        zu, zfree, z_loop, z_free = z[_U], z[_FREE], z[0 : _W.stop], z[_W.start : _U.stop]
+        zw = self.wheel_speeds if size > 1 else self.wheel_speeds[:, 0]
+        probe_omega = np.moveaxis(probe_rows[..., OMEGA::STATE_COLUMNS], -1, 0)
+        e_theta, low, high = self._e_theta, self._minus_one, self._one
+        loop_matrix, free_matrix, probe_matrix = (
+            self._loop_matrix,
+            self._free_matrix,
+            self._probe_matrix,
+        )
+        direct_u, direct_columns = self._direct_u, self._direct_columns
+
+        def pre_step() -> None:
+            """The commands, the wheels' free speeds, and the probes' rows in the state buffer."""
+            dot(robots, e_theta, out=ztheta)  # the heading during the solve
+            dot(loop_matrix, z_loop, out=zu)
+            clip(zu, low, high, out=zu)
+            if self._any_direct:  # the worlds driven by direct commands keep theirs
+                copyto(zu, direct_u, where=direct_columns)
+            dot(free_matrix, z_free, out=zfree)
+            matmul(zt, probe_matrix, out=probe_rows)
+
+        def post_step() -> None:
+            """The wheels' speeds after the step: their probes' anchor speeds ``-arm omega``,
+            for the 1 m arm ``-omega`` (the product's bits, a cheaper numpy call on these strided
+            rows)."""
+            negative(probe_omega, out=zw)
+
+        return pre_step, post_step
+
+    # --- per world --------------------------------------------------------------------------------
+    def columns_of(self, slot: int) -> slice:
+        """World ``slot``'s columns of the work array."""
+        return slice(slot * self.count, (slot + 1) * self.count)
+
+    def clear(self, slot: int) -> None:
+        """World ``slot``'s wheels as a new world's: at rest, no command, the speed loops on."""
+        cols = self.columns_of(slot)
+        self.z[:, cols] = 0.0
+        self.set_direct(slot, None)
+
+    def set_direct(self, slot: int, commands: FloatArray | None) -> None:
+        """World ``slot``'s motor commands (2, N), held until its next set-points (None)."""
+        cols = self.columns_of(slot)
+        self.direct[slot] = commands is not None
+        self._direct_columns[:, cols] = commands is not None
+        self._direct_u[:, cols] = 0.0 if commands is None else commands
+        self._any_direct = bool(self.direct.any())
+
+    def saved(self, slots: Sequence[int]) -> tuple[npt.NDArray[np.intp], FloatArray, FloatArray]:
+        """The state and work-array columns of ``slots`` (for :meth:`restore`)."""
+        index = np.asarray(slots, dtype=np.intp)
+        cols = (index[:, None] * self.count + np.arange(self.count)).ravel()
+        return index, self.state[index], self.z[:, cols]
+
+    def restore(self, saved: tuple[npt.NDArray[np.intp], FloatArray, FloatArray]) -> None:
+        """Put back what :meth:`saved` kept: those worlds' state and wheels, bit for bit."""
+        index, state, z = saved
+        cols = (index[:, None] * self.count + np.arange(self.count)).ravel()
+        self.state[index] = state
+        self.z[:, cols] = z
+
+    def observe(self, slots: Sequence[int] | None) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """What the snapshots of worlds ``slots`` (None: all) show, as new arrays over them:
+        :func:`observe`'s rows (K, N + 1, 13) of the robots and the ball (the robots' last
+        columns hold the wheel speeds), the wheels' slip (K, N, 2, 2) and their ground forces
+        (K, N, 2, 2) (:meth:`RobotFleet.wheel_forces_xy`).
+
+        The slip is the velocity of each wheel's contact point relative to its surface
+        velocity, in the robot's frame: ``[..., wheel, 0]`` longitudinal (the point's speed
+        along the heading minus the wheel's surface speed), ``[..., wheel, 1]`` lateral (its
+        speed across the heading, to the robot's left; both wheels share it, since yaw moves
+        points on the wheel axis only along the heading). It is the ground under the wheel
+        relative to the wheel, so Coulomb reads ``dot(wheel_force, wheel_slip) <= 0``.
+        """
+        n = self.count
+        if slots is None:
+            state, probes, wheels = self.state[:, 0 : n + 1], self.probe_rows, self.wheel_speeds
+        elif len(slots) == 1:
+            b = slots[0]
+            state, probes = self.state[b : b + 1, 0 : n + 1], self.probe_rows[b : b + 1]
+            wheels = self.wheel_speeds[:, b : b + 1]
+        else:
+            index = np.asarray(slots, dtype=np.intp)
+            state, probes = self.state[index, 0 : n + 1], self.probe_rows[index]
+            wheels = self.wheel_speeds[:, index]
+        k = len(state)
+        rows: FloatArray = np.matmul(state, OBSERVE)  # [x, y, theta, vx, vy, omega, ...]
+        robots = rows[:, 0:n]
+        theta = robots[:, :, 2:3]
+        trig = self._trig[0:k]
+        np.cos(theta, out=trig[:, :, 0:2])
+        np.sin(theta, out=trig[:, :, 2:4])
+        robots[:, :, WHEEL_COLUMNS] = np.moveaxis(wheels, 0, -1)
+        terms = np.multiply(robots[:, :, _OBS_SLIP], trig)
+        slip: FloatArray = np.matmul(terms, self._slip_matrix)
+        forces: FloatArray = np.matmul(probes, self.push_matrix)
+        return rows, slip.reshape(k, n, 2, 2), forces.reshape(k, n, 2, 2)
+
+
+class RobotFleet:
+    """The N robots of one world: pymunk bodies, wheel probes and joints, and its part of the
+    wheel model (its columns of a :class:`WheelBank`, its rows of the state buffer)."""
+
+    def __init__(
+        self,
+        config: Config,
+        count: int,
+        static_body: pymunk.Body | None = None,
+        bank: WheelBank | None = None,
+        slot: int = 0,
+    ) -> None:
+        """``static_body``: the ground the losses' friction holds the wheels to (the space's);
+        ``bank``, ``slot``: the wheel model this world is slot ``slot`` of (a bank of one of
+        its own when not given)."""
+        rc = config.robot
+        if static_body is None:
+            static_body = pymunk.Body(body_type=pymunk.Body.STATIC)
+        if bank is None:
+            bank = WheelBank(config, count, 1)
+        if bank.count != count:
+            raise ValueError(f"a bank of {bank.count} robots a world, not {count}")
+        self.bank, self.slot, self.count = bank, slot, count
+        self.dt, self.mass, self.moment = bank.dt, bank.mass, bank.moment
+        self.half_track, self.motor, self.coupling = bank.half_track, bank.motor, bank.coupling
+        self.wheel_force_limit_n = bank.wheel_force_limit_n
+        self.probe_mass = bank.probe_mass
 
         self.bodies: list[pymunk.Body] = []
         self.shapes: list[pymunk.Poly] = []
@@ -178,7 +403,6 @@ class RobotFleet:
             self.bodies.append(body)
             self.shapes.append(pymunk.Poly.create_box(body, (rc.size_m, rc.size_m)))
         c = self.coupling
-        self.probe_mass = PROBE_MASS_RATIO * self.mass
         self.probes: list[pymunk.Body] = []
         self.joints: list[pymunk.PivotJoint] = []
         #: The losses' friction on each wheel's turn, in the space before the joints: pymunk
@@ -199,112 +423,21 @@ class RobotFleet:
                     friction.max_force = c.loss_force_n * PROBE_ARM_M
                     self.frictions.append(friction)
 
-        n = count
-        self._z = np.zeros((_Z_ROWS, n))
-        z = self._z
-        self._zt = z.T
-        self._zw, self._zoff, self._zu = z[_W], z[_OFFSET], z[_U]
-        self._ztheta, self._zfree = z[_THETA], z[_FREE]
-        self._zw_t = self._zw.T
-        self._clip = clip_function()  # the motor commands' clip to [-1, 1], one call
-        self._dot = dot_function()  # the substep's matrix products, without numpy's dispatch
-        self._one = np.ones((2, n))
-        self._minus_one = -self._one
-        m = self.motor  # set-points are clipped to the maximum speed, times (u_ff/w + K)
-        self._max_target = np.full((2, n), m.max_speed_mps)
+        z, cols = bank.z, bank.columns_of(slot)
+        self._zw, self._zoff, self._zu, self._zfree = (
+            z[_W, cols],
+            z[_OFFSET, cols],
+            z[_U, cols],
+            z[_FREE, cols],
+        )
+        self._robots: FloatArray = bank.robot_rows[slot]
+        self._probe_rows: FloatArray = bank.probe_rows[slot]
+        self._mass_per_dt = bank.mass_per_dt
+        self._push_matrix = bank.push_matrix
+        self._clip = bank._clip
+        self._max_target = np.full((2, count), bank.max_target)
         self._min_target = -self._max_target
-        self._offset_gain = np.full((2, n), m.feed_forward_per_mps + m.loop_gain_per_mps)
-        self._e_theta = np.zeros(STATE_COLUMNS)
-        self._e_theta[ANGLE] = 1.0
-        self._e_theta[OMEGA] = self.dt
-        self._direct = False  # True: commands set by set_motor_commands, no speed loop
-        # The speed loop's unclipped command from [off, free, w] (the load the wheel felt in the
-        # last substep is (d / dt) (free - w)), and the free speed from [w, u] (rows out).
-        a_w, a_off, a_f = c.loop_row
-        self._mass_per_dt = c.solve_mass_kg / self.dt
-        self._loop_matrix = np.zeros((2, _W.stop))
-        self._free_matrix = np.zeros((2, _U.stop - _W.start))
-        for wheel in range(2):
-            self._loop_matrix[wheel, _OFFSET.start + wheel] = a_off
-            self._loop_matrix[wheel, _FREE.start + wheel] = a_f * self._mass_per_dt
-            self._loop_matrix[wheel, _W.start + wheel] = a_w - a_f * self._mass_per_dt
-            self._free_matrix[wheel, wheel] = c.wheel_mass_kg / c.solve_mass_kg
-            self._free_matrix[wheel, 2 + wheel] = c.drive_impulse_ns / c.solve_mass_kg
-        self._z_loop, self._z_free = z[0 : _W.stop], z[_W.start : _U.stop]
-        # Probe rows from Z: angle theta' + free dt / arm (it turns back to the heading theta'
-        # during the step, since pymunk moves bodies before it solves), omega = -free / arm.
-        rows = np.zeros((_Z_ROWS, 2 * STATE_COLUMNS))
-        for wheel in range(2):
-            col = wheel * STATE_COLUMNS
-            rows[_THETA, col + ANGLE] = 1.0
-            rows[_FREE.start + wheel, col + ANGLE] = self.dt / PROBE_ARM_M
-            rows[_FREE.start + wheel, col + OMEGA] = -1.0 / PROBE_ARM_M
-        self._probe_matrix = rows
-        push = np.zeros((2 * STATE_COLUMNS, 4))  # probe rows -> [fx_L, fy_L, fx_R, fy_R]
-        for wheel in range(2):
-            push[wheel * STATE_COLUMNS + VX, 2 * wheel] = -self.probe_mass / self.dt
-            push[wheel * STATE_COLUMNS + VY, 2 * wheel + 1] = -self.probe_mass / self.dt
-        self._push_matrix = push
-        self._trig = np.ones((n, 7))  # [cos, cos, sin, sin, 1, 1, 1] for the slip
-        self._trig_cos, self._trig_sin = self._trig[:, 0:2], self._trig[:, 2:4]
-        self._slip_terms = np.zeros((n, 7))
-        self._slip_matrix = slip_matrix(self.half_track)
-        self._robots = np.zeros((n, STATE_COLUMNS))
-        self._probe_rows = np.zeros((n, 2 * STATE_COLUMNS))
-        self._probe_omega_t = self._probe_rows[:, OMEGA::STATE_COLUMNS].T
-        #: One substep: before pymunk's step, then after it (rebuilt by :meth:`bind`).
-        self.pre_step, self.post_step = self._substep_functions()
-
-    def bind(self, state: FloatArray) -> None:
-        """Attach to the world's state buffer (rows: robots, ball, probes, static)."""
-        n = self.count
-        self._robots = state[0:n]
-        self._probe_rows = state[n + 1 : 3 * n + 1].reshape(n, 2 * STATE_COLUMNS)
-        self._probe_omega_t = self._probe_rows[:, OMEGA::STATE_COLUMNS].T
-        self.pre_step, self.post_step = self._substep_functions()
-
-    # --- per substep ------------------------------------------------------------------------------
-    def _substep_functions(self) -> tuple[Callable[[], None], Callable[[], None]]:
-        """:attr:`pre_step` and :attr:`post_step`, closures over the arrays they use (a substep
-        calls them once each; local names cost less than this object's attributes)."""
-        assert PROBE_ARM_M == 1.0, "post_step's -omega is the anchor speed of a 1 m arm only"
-        dot, negative, clip = self._dot, np.negative, self._clip
-        robots, e_theta, ztheta, zt = self._robots, self._e_theta, self._ztheta, self._zt
-        low, high, zu, zw, zfree = (
-            self._minus_one,
-            self._one,
-            self._zu,
-            self._zw,
-            self._zfree,
-        )
-        loop_matrix, z_loop, free_matrix, z_free = (
-            self._loop_matrix,
-            self._z_loop,
-            self._free_matrix,
-            self._z_free,
-        )
-        probe_rows, probe_matrix, probe_omega_t = (
-            self._probe_rows,
-            self._probe_matrix,
-            self._probe_omega_t,
-        )
-
-        def pre_step() -> None:
-            """The commands, the wheels' free speeds, and the probes' rows in the state buffer."""
-            dot(robots, e_theta, out=ztheta)  # the heading during the solve
-            if not self._direct:
-                dot(loop_matrix, z_loop, out=zu)
-                clip(zu, low, high, out=zu)
-            dot(free_matrix, z_free, out=zfree)
-            dot(zt, probe_matrix, out=probe_rows)
-
-        def post_step() -> None:
-            """The wheels' speeds after the step: their probes' anchor speeds ``-arm omega``,
-            for the 1 m arm ``-omega`` (the product's bits, a cheaper numpy call on these strided
-            rows)."""
-            negative(probe_omega_t, out=zw)
-
-        return pre_step, post_step
+        self._offset_gain = np.full((2, count), bank.offset_gain)
 
     # --- commands and state -----------------------------------------------------------------------
     def set_wheel_targets(self, targets: npt.ArrayLike) -> None:
@@ -321,15 +454,16 @@ class RobotFleet:
         offset = self._zoff
         self._clip(targets, self._min_target, self._max_target, out=offset)
         np.multiply(offset, self._offset_gain, out=offset)
-        self._direct = False
+        if self.bank.direct[self.slot]:
+            self.bank.set_direct(self.slot, None)
 
     def set_motor_commands(self, commands: npt.ArrayLike) -> None:
         """Motor commands (N, 2) in [-1, 1], bypassing the speed loops until the next targets."""
         u = np.asarray(commands, dtype=np.float64)
         if u.shape != (self.count, 2):
             raise ValueError(f"motor commands must be ({self.count}, 2), got {u.shape}")
-        self._direct = True
         self._zu[:] = np.clip(u, -1.0, 1.0).T
+        self.bank.set_direct(self.slot, self._zu)
 
     @property
     def wheel_speeds(self) -> FloatArray:
@@ -382,30 +516,9 @@ class RobotFleet:
         v = vx * math.cos(theta) + vy * math.sin(theta)
         return v - omega * self.half_track, v + omega * self.half_track
 
-    def wheel_slip(self, rows: FloatArray) -> FloatArray:
-        """Slip velocity (N, 2, 2) of each wheel's contact point relative to its surface velocity.
-
-        ``rows`` are :func:`observe`'s rows of the robots (first) and maybe the ball (their last
-        columns are scratch: the robots' get the wheel speeds). ``[:, wheel, 0]`` is
-        longitudinal (the contact point's speed along the heading minus the wheel's surface
-        speed), ``[:, wheel, 1]`` lateral (its speed across the heading, to the robot's left;
-        both wheels share it, since yaw moves points on the wheel axis only along the heading).
-        This is the velocity of the ground under the wheel relative to the wheel, seen from the
-        ground's side: Coulomb reads ``dot(wheel_force, wheel_slip) <= 0``.
-        """
-        robots = rows[0 : self.count]
-        theta = robots[:, 2:3]
-        np.cos(theta, out=self._trig_cos)
-        np.sin(theta, out=self._trig_sin)
-        robots[:, WHEEL_COLUMNS] = self._zw_t
-        terms = self._slip_terms
-        np.multiply(robots[:, _OBS_SLIP], self._trig, out=terms)
-        slip: FloatArray = np.dot(terms, self._slip_matrix)
-        return slip.reshape(self.count, 2, 2)
-
 
 #: An observation row: [x, y, theta, vx, vy, omega] then, for the slip, [vx, vy, vy, vx, omega]
-#: and the two wheel speeds (filled by :meth:`RobotFleet.wheel_slip`).
+#: and the two wheel speeds (filled by :meth:`WheelBank.observe`).
 _OBS_COLUMNS = 13
 _OBS_SLIP = slice(6, 13)
 WHEEL_COLUMNS = slice(11, 13)

@@ -28,8 +28,8 @@ has no friction with walls and robots either: products cannot say otherwise.)
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import NoReturn
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, NoReturn
 
 import numpy as np
 import numpy.typing as npt
@@ -39,12 +39,15 @@ import pymunk.batch as pb
 from mirosot_sim.config.schema import Config
 from mirosot_sim.field import Field
 from mirosot_sim.physics.ball import Ball
-from mirosot_sim.physics.bodyio import BodyIO, X, Y, space_stepper
-from mirosot_sim.physics.robot import WHEEL_COLUMNS, RobotFleet, observe
-from mirosot_sim.physics.snapshot import Snapshot, new_snapshot
+from mirosot_sim.physics.bodyio import BodyIO, space_advancer, space_stepper
+from mirosot_sim.physics.robot import RobotFleet
+from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.physics.walls import wall_polygons
 from mirosot_sim.teams import HOME, in_order, parse_robot_id
 from mirosot_sim.teams import robot_ids as all_robot_ids
+
+if TYPE_CHECKING:
+    from mirosot_sim.physics.batch import WorldBatch
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -85,26 +88,46 @@ class NonFiniteError(ValueError):
     match checks every command where it enters)."""
 
 
+def check_robot_ids(config: Config, robot_ids: Sequence[str] | None) -> tuple[str, ...]:
+    """``robot_ids`` (all of ``config.robots_per_team``'s when None) in snapshot order; a
+    ValueError unless they are distinct robots of those teams."""
+    valid = all_robot_ids(config.robots_per_team)
+    if robot_ids is None:
+        robot_ids = valid
+    unknown = [r for r in robot_ids if r not in valid]
+    if unknown or len(set(robot_ids)) != len(robot_ids):
+        raise ValueError(
+            f"robot ids must be distinct names from {', '.join(valid)}, got {robot_ids}"
+        )
+    return in_order(robot_ids)
+
+
 class World:
     """The truth of a match: bodies, contacts and the clock, advanced one physics step at a time.
 
     ``robot_ids`` (robots of teams of ``config.robots_per_team``; all of them when not given)
     names the robots, kept in snapshot order (:func:`mirosot_sim.teams.in_order`); arrays of
     commands and snapshot rows follow that order.
+
+    A world is a slot of a :class:`~mirosot_sim.physics.batch.WorldBatch`: built alone, of a
+    batch of one. Its state rows and wheels live in the batch's arrays; its :meth:`step`,
+    :meth:`step_tick` and :meth:`snapshot` act on its slot alone.
     """
 
     def __init__(self, config: Config, robot_ids: Sequence[str] | None = None) -> None:
-        valid = all_robot_ids(config.robots_per_team)
-        if robot_ids is None:
-            robot_ids = valid
-        unknown = [r for r in robot_ids if r not in valid]
-        if unknown or len(set(robot_ids)) != len(robot_ids):
-            raise ValueError(
-                f"robot ids must be distinct names from {', '.join(valid)}, got {robot_ids}"
-            )
+        from mirosot_sim.physics.batch import WorldBatch
+
+        WorldBatch(config, robot_ids, 1, first=self)
+
+    def _build(self, batch: WorldBatch, slot: int) -> None:
+        """Build this world's space into slot ``slot`` of ``batch`` (see the module's docstring
+        for the order), its wheels at rest and its bodies at their start poses."""
+        config = batch.config
+        self._batch, self._slot = batch, slot
+        self._solo: tuple[int, ...] | None = None if batch.size == 1 else (slot,)
         self.config = config
         self.field = Field(config.field)
-        self.robot_ids: tuple[str, ...] = in_order(robot_ids)
+        self.robot_ids: tuple[str, ...] = batch.robot_ids
         self._index = {rid: i for i, rid in enumerate(self.robot_ids)}
         self.substeps = config.physics.substeps
         self.dt = config.physics.physics_dt_s
@@ -132,7 +155,8 @@ class World:
             space.add(wall)
 
         n = len(self.robot_ids)
-        self.robots = RobotFleet(config, n, static)
+        batch.wheels.clear(slot)
+        self.robots = RobotFleet(config, n, static, batch.wheels, slot)
         self._shape_robot: dict[pymunk.Shape, str] = {}
         for rid, body, shape in zip(
             self.robot_ids, self.robots.bodies, self.robots.shapes, strict=True
@@ -164,33 +188,46 @@ class World:
         self._robot_restitution = bc.robot_restitution
         self._wall_restitution = bc.wall_restitution
 
-        # The state buffer: pymunk's batch array, read after and written before every step.
-        self._io = BodyIO(space)
-        self._state = self._io.state
+        # The state rows: the batch's buffer at this slot, read after and written before a step.
+        self._state = batch.state[slot]
+        self._io = BodyIO(space, self._state)
         self._check_order()
-        self.robots.bind(self._state)
         self._ball_row = self._state[n]
         self._count = n
-        self._observed = self._state[0 : n + 1]  # the rows a snapshot shows: robots, ball
         self.ball.bind(self._ball_row)
         self._half_length = self.field.half_length
-
-        self._pre_step = self.robots.pre_step
-        self._post_step = self.robots.post_step
         self._space_step = space_stepper(self._io)
-        self._write, self._read = self._io.write, self._io.read
+        self._move = space_advancer(self._io, self._space_step)
         for rid in self.robot_ids:
             self.place_robot(rid, *start_pose(rid))
         self.place_ball(0.0, 0.0)
 
     def _check_order(self) -> None:
-        """The state buffer's rows are robots, ball, probes, static body (pymunk's own order)."""
+        """The state rows are robots, ball, probes, static body (pymunk's own order)."""
         ids = pb.Buffer()
         pb.get_space_bodies(self.space, pb.BodyFields.BODY_ID, ids)
         got = list(memoryview(ids.int_buf()).cast("P"))
         bodies = [*self.robots.bodies, self.ball.body, *self.robots.probes, self.space.static_body]
         if got != [b.id for b in bodies]:
             raise RuntimeError("pymunk iterates the bodies in an unexpected order")
+
+    @property
+    def _pre_step(self) -> Callable[[], None]:
+        """The batch's wheel model before pymunk's step (a hook for tests)."""
+        return self._batch._pre_step
+
+    @_pre_step.setter
+    def _pre_step(self, value: Callable[[], None]) -> None:
+        self._batch._pre_step = value
+
+    @property
+    def _post_step(self) -> Callable[[], None]:
+        """The batch's wheel model after pymunk's step (a hook for tests)."""
+        return self._batch._post_step
+
+    @_post_step.setter
+    def _post_step(self, value: Callable[[], None]) -> None:
+        self._batch._post_step = value
 
     # --- collision callbacks ---------------------------------------------------------------------
     def _robot_robot_begin(
@@ -291,32 +328,9 @@ class World:
         return self._advance(self.substeps)
 
     def _advance(self, steps: int) -> int:
-        """``steps`` physics substeps (see the module's docstring); the goal entered first."""
-        goal = 0
-        pre_step, write, space_step, read, post_step = (
-            self._pre_step,
-            self._write,
-            self._space_step,
-            self._read,
-            self._post_step,
-        )
-        dt, ball, row, hl = self.dt, self.ball, self._ball_row, self._half_length
-        for _ in range(steps):
-            pre_step()
-            write()
-            space_step(dt)
-            read()
-            post_step()
-            if ball.touched or ball.contacts:
-                ball.in_contact()
-            elif ball.countdown:
-                ball.countdown -= 1
-                if not ball.countdown:
-                    ball.transition()
-            if not goal and abs(row[X]) > hl:
-                goal = self.field.ball_in_goal(float(row[X]), float(row[Y]), ball.radius)
-        self.steps += steps
-        return goal
+        """``steps`` physics substeps of this slot (see the module's docstring); the goal
+        entered first."""
+        return self._batch._advance(steps, self._solo)[self._slot]
 
     @property
     def time_s(self) -> float:
@@ -326,23 +340,6 @@ class World:
     # --- observation -----------------------------------------------------------------------------
     def snapshot(self) -> Snapshot:
         """The truth now, as plain read-only arrays (a new copy each call)."""
-        n = self._count
-        rows = observe(self._observed)  # [x, y, theta, vx, vy, omega, ...]: robots, ball
-        slip = self.robots.wheel_slip(rows)  # also puts the wheel speeds into the robots' rows
-        forces = self.robots.wheel_forces_xy()
-        rows.setflags(write=False)
-        slip.setflags(write=False)
-        forces.setflags(write=False)
-        return new_snapshot(  # positional, in field order: Snapshot(...) without its __init__
-            self.steps / self._rate,  # t_s
-            self.robot_ids,
-            rows[0:n, 0:3],  # robot_pose
-            rows[0:n, 3:6],  # robot_velocity
-            rows[0:n, WHEEL_COLUMNS],  # wheel_speed
-            slip,  # wheel_slip
-            forces,  # wheel_force_xy
-            rows[n, 0:2],  # ball_position
-            rows[n, 3:5],  # ball_velocity
-            self.last_touch,
-            self.robot_collisions,
-        )
+        snapshot = self._batch._snapshots(self._solo)[self._slot]
+        assert snapshot is not None
+        return snapshot

@@ -169,7 +169,9 @@ def test_fast_state_io_matches_pymunk_batch_public_functions(
 ) -> None:
     fast = World(CONFIG)
     assert fast._io.fast  # the fast path is in use on the pinned pymunk
-    monkeypatch.setattr(world_module, "BodyIO", lambda space: BodyIO(space, fast=False))
+    monkeypatch.setattr(
+        world_module, "BodyIO", lambda space, state: BodyIO(space, state, fast=False)
+    )
     public = World(CONFIG)
     assert not public._io.fast
     assert _digest(_run(fast, seed=1, ticks=60)) == _digest(_run(public, seed=1, ticks=60))
@@ -185,10 +187,26 @@ def test_fast_space_step_matches_pymunk_space_step(monkeypatch: pytest.MonkeyPat
 
 def test_fast_space_step_still_runs_what_a_callback_deferred() -> None:
     world = World(CONFIG)
-    extra = pymunk.Body(1.0, 1.0)
-    world.space.add_post_step_callback(lambda space, key: space.add(extra), "add")
+    ran: list[str] = []
+    world.space.add_post_step_callback(lambda space, key: ran.append(key), "later")
     world.step()
-    assert extra in world.space.bodies
+    assert ran == ["later"]
+
+
+@pytest.mark.parametrize("when", ["before a step", "in a callback"])
+def test_a_body_added_to_a_world_is_refused_not_written_past_its_rows(when: str) -> None:
+    """The state rows are the memory chipmunk reads and writes: a body added to the space
+    (which the world's methods never do) is an error before any row is read or written."""
+    world = World(CONFIG)
+    before = world.snapshot()
+    extra = pymunk.Body(1.0, 1.0)
+    if when == "before a step":
+        world.space.add(extra)
+    else:
+        world.space.add_post_step_callback(lambda space, key: space.add(extra), "add")
+    with pytest.raises(RuntimeError, match="bodies are fixed"):
+        world.step()
+    assert world.snapshot().robot_pose.shape == before.robot_pose.shape
 
 
 def test_clip_ufunc_matches_minimum_then_maximum() -> None:

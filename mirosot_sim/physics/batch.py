@@ -1,0 +1,161 @@
+"""B physics worlds stepped together: one state buffer, one wheel model, B pymunk spaces (SI).
+
+A :class:`WorldBatch` holds ``size`` worlds of the same config and robots. Each world has its own
+pymunk Space, built exactly as a lone :class:`~mirosot_sim.physics.world.World` builds it (a
+lone world *is* a batch of one), and they share:
+
+- the *state buffer* ``state`` (size, bodies, 6): slot ``b`` holds world ``b``'s rows
+  ``[angle, x, y, vx, vy, omega]`` (rad, m, m/s, rad/s; robots, ball, wheel probes, static
+  body), and it is the very memory chipmunk reads before and writes after world ``b``'s step
+  (:class:`~mirosot_sim.physics.bodyio.BodyIO`): nothing is copied;
+- the wheel model ``wheels`` (:class:`~mirosot_sim.physics.robot.WheelBank`): the speed loops,
+  the free speeds, the probes' rows and the wheels' speeds of all size x N robots in one set of
+  numpy calls per substep.
+
+One substep: the wheel model before the step (all worlds), each active space written, stepped
+``dt`` and read back (a loop over the worlds), the wheel model after the step, then per world
+the ball's friction mode and the goal latch (plain Python). A world's bits do not depend on the
+batch it is in: every numpy call either acts elementwise or takes each world's product with the
+same shapes as a batch of one would (``tests/physics/test_batch.py`` holds B worlds to B lone
+ones, bit for bit).
+
+Masks: ``active`` (a bool per slot, None: all) says which worlds advance; an inactive world's
+space is not stepped, and its state rows and wheels are put back bit for bit after the batched
+calls that went over them. :meth:`WorldBatch.renew` puts a new world (a fresh Space: no contact
+cache carries over) in a slot, equal in every bit to a newly built lone world.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from mirosot_sim.config.schema import Config
+from mirosot_sim.physics.bodyio import STATE_COLUMNS, X, Y
+from mirosot_sim.physics.robot import WHEEL_COLUMNS, WheelBank
+from mirosot_sim.physics.snapshot import Snapshot, new_snapshot
+from mirosot_sim.physics.world import World, check_robot_ids
+
+
+class WorldBatch:
+    """``size`` worlds of ``config`` with robots ``robot_ids`` (all of the config's when None),
+    stepped together; ``worlds[b]`` is slot ``b``'s :class:`World`, with its whole API."""
+
+    def __init__(
+        self,
+        config: Config,
+        robot_ids: Sequence[str] | None,
+        size: int,
+        *,
+        first: World | None = None,
+    ) -> None:
+        """``first``: the object slot 0's world is built into (how a lone World is made)."""
+        if size < 1:
+            raise ValueError(f"a batch has one world or more, not {size}")
+        self.config = config
+        self.size = size
+        self.robot_ids = check_robot_ids(config, robot_ids)
+        self.substeps = config.physics.substeps
+        self.dt = config.physics.physics_dt_s
+        n = self._count = len(self.robot_ids)
+        self.state = np.zeros((size, 3 * n + 2, STATE_COLUMNS))
+        self.wheels = WheelBank(config, n, size, self.state)
+        self._pre_step = self.wheels.pre_step
+        self._post_step = self.wheels.post_step
+        self.worlds: list[World] = []
+        for b in range(size):
+            world = first if b == 0 and first is not None else World.__new__(World)
+            world._build(self, b)
+            self.worlds.append(world)
+
+    def renew(self, b: int) -> World:
+        """A new world in slot ``b`` (a fresh Space; wheels at rest; start poses), equal in
+        every bit to ``World(config, robot_ids)``; the slot's old world must not be used."""
+        world = World.__new__(World)
+        world._build(self, b)
+        self.worlds[b] = world
+        return world
+
+    def _slots(self, active: Sequence[bool] | None) -> tuple[int, ...] | None:
+        """The active slots, or None when all are."""
+        if active is None:
+            return None
+        if len(active) != self.size:
+            raise ValueError(f"active must have {self.size} entries, got {len(active)}")
+        slots = tuple(b for b, on in enumerate(active) if on)
+        return None if len(slots) == self.size else slots
+
+    # --- stepping --------------------------------------------------------------------------------
+    def step_tick(self, active: Sequence[bool] | None = None) -> list[int]:
+        """One camera tick (``substeps`` steps) of each active world: the goal side (+1/-1) each
+        entered first (latched at the first substep the ball is wholly inside, as
+        :meth:`World.step_tick`), 0 if none or inactive."""
+        return self._advance(self.substeps, self._slots(active))
+
+    def _advance(self, steps: int, slots: Sequence[int] | None) -> list[int]:
+        """``steps`` substeps of the worlds in ``slots`` (None: all); goals per slot."""
+        size = self.size
+        goals = [0] * size
+        index: Sequence[int] = range(size)
+        if slots is None:
+            worlds, saved = self.worlds, None
+        else:
+            worlds, index = [self.worlds[b] for b in slots], slots
+            chosen = set(slots)
+            saved = self.wheels.saved([b for b in range(size) if b not in chosen])
+        pairs = [(b, w.ball, w._ball_row, w.field) for b, w in zip(index, worlds, strict=True)]
+        moves = [w._move for w in worlds]
+        pre_step, post_step = self._pre_step, self._post_step
+        dt = self.dt
+        hl = worlds[0]._half_length if worlds else 0.0
+        for _ in range(steps):
+            pre_step()
+            for move in moves:
+                move(dt)
+            post_step()
+            for b, ball, row, field in pairs:
+                if ball.touched or ball.contacts:
+                    ball.in_contact()
+                elif ball.countdown:
+                    ball.countdown -= 1
+                    if not ball.countdown:
+                        ball.transition()
+                if not goals[b] and abs(row[X]) > hl:
+                    goals[b] = field.ball_in_goal(float(row[X]), float(row[Y]), ball.radius)
+        if saved is not None:
+            self.wheels.restore(saved)
+        for world in worlds:
+            world.steps += steps
+        return goals
+
+    # --- observation -----------------------------------------------------------------------------
+    def snapshots(self, active: Sequence[bool] | None = None) -> list[Snapshot | None]:
+        """Each active world's :meth:`World.snapshot` (None for an inactive one), the rows of
+        all of them observed in one set of numpy calls; the arrays are new and read-only."""
+        return self._snapshots(self._slots(active))
+
+    def _snapshots(self, slots: Sequence[int] | None) -> list[Snapshot | None]:
+        n = self._count
+        rows, slip, forces = self.wheels.observe(slots)
+        rows.setflags(write=False)
+        slip.setflags(write=False)
+        forces.setflags(write=False)
+        out: list[Snapshot | None] = [None] * self.size
+        ids = self.robot_ids
+        for k, b in enumerate(range(self.size) if slots is None else slots):
+            world, r = self.worlds[b], rows[k]
+            out[b] = new_snapshot(  # positional, in field order: Snapshot(...) without __init__
+                world.steps / world._rate,  # t_s
+                ids,
+                r[0:n, 0:3],  # robot_pose
+                r[0:n, 3:6],  # robot_velocity
+                r[0:n, WHEEL_COLUMNS],  # wheel_speed
+                slip[k],  # wheel_slip
+                forces[k],  # wheel_force_xy
+                r[n, 0:2],  # ball_position
+                r[n, 3:5],  # ball_velocity
+                world.last_touch,
+                world.robot_collisions,
+            )
+        return out
