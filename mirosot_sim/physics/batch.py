@@ -30,12 +30,15 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from mirosot_sim.config.schema import Config
 from mirosot_sim.physics.bodyio import STATE_COLUMNS, X, Y
 from mirosot_sim.physics.robot import WHEEL_COLUMNS, WheelBank
 from mirosot_sim.physics.snapshot import Snapshot, new_snapshot
 from mirosot_sim.physics.world import World, check_robot_ids
+
+FloatArray = npt.NDArray[np.float64]
 
 
 class WorldBatch:
@@ -68,6 +71,9 @@ class WorldBatch:
             world = first if b == 0 and first is not None else World.__new__(World)
             world._build(self, b)
             self.worlds.append(world)
+        #: What a substep loops over: each world's (slot, ball, ball row, field) and its step.
+        self._pairs = [w._pair for w in self.worlds]
+        self._moves = [w._move for w in self.worlds]
 
     def renew(self, b: int) -> World:
         """A new world in slot ``b`` (a fresh Space; wheels at rest; start poses), equal in
@@ -75,6 +81,7 @@ class WorldBatch:
         world = World.__new__(World)
         world._build(self, b)
         self.worlds[b] = world
+        self._pairs[b], self._moves[b] = world._pair, world._move
         return world
 
     def _slots(self, active: Sequence[bool] | None) -> tuple[int, ...] | None:
@@ -97,15 +104,14 @@ class WorldBatch:
         """``steps`` substeps of the worlds in ``slots`` (None: all); goals per slot."""
         size = self.size
         goals = [0] * size
-        index: Sequence[int] = range(size)
         if slots is None:
             worlds, saved = self.worlds, None
         else:
-            worlds, index = [self.worlds[b] for b in slots], slots
+            worlds = [self.worlds[b] for b in slots]
             chosen = set(slots)
             saved = self.wheels.saved([b for b in range(size) if b not in chosen])
-        pairs = [(b, w.ball, w._ball_row, w.field) for b, w in zip(index, worlds, strict=True)]
-        moves = [w._move for w in worlds]
+        pairs = self._pairs if slots is None else [w._pair for w in worlds]
+        moves = self._moves if slots is None else [w._move for w in worlds]
         pre_step, post_step = self._pre_step, self._post_step
         dt = self.dt
         hl = worlds[0]._half_length if worlds else 0.0
@@ -136,26 +142,41 @@ class WorldBatch:
         return self._snapshots(self._slots(active))
 
     def _snapshots(self, slots: Sequence[int] | None) -> list[Snapshot | None]:
-        n = self._count
-        rows, slip, forces = self.wheels.observe(slots)
-        rows.setflags(write=False)
-        slip.setflags(write=False)
-        forces.setflags(write=False)
         out: list[Snapshot | None] = [None] * self.size
-        ids = self.robot_ids
+        if slots is None and self.size == 1:
+            slots = (0,)
+        if slots is not None and len(slots) == 1:
+            b = slots[0]
+            rows, slip, forces = self.wheels.observe_one(b)
+            rows.setflags(write=False)
+            slip.setflags(write=False)
+            forces.setflags(write=False)
+            out[b] = self._snapshot(b, rows, slip, forces)
+            return out
+        rows_k, slip_k, forces_k = self.wheels.observe(slots)
+        rows_k.setflags(write=False)
+        slip_k.setflags(write=False)
+        forces_k.setflags(write=False)
         for k, b in enumerate(range(self.size) if slots is None else slots):
-            world, r = self.worlds[b], rows[k]
-            out[b] = new_snapshot(  # positional, in field order: Snapshot(...) without __init__
-                world.steps / world._rate,  # t_s
-                ids,
-                r[0:n, 0:3],  # robot_pose
-                r[0:n, 3:6],  # robot_velocity
-                r[0:n, WHEEL_COLUMNS],  # wheel_speed
-                slip[k],  # wheel_slip
-                forces[k],  # wheel_force_xy
-                r[n, 0:2],  # ball_position
-                r[n, 3:5],  # ball_velocity
-                world.last_touch,
-                world.robot_collisions,
-            )
+            out[b] = self._snapshot(b, rows_k[k], slip_k[k], forces_k[k])
         return out
+
+    def _snapshot(
+        self, b: int, rows: FloatArray, slip: FloatArray, forces: FloatArray
+    ) -> Snapshot:
+        """Slot ``b``'s snapshot from its observed rows (N + 1, 13), slip and forces (read-only
+        arrays; views of them are the snapshot's arrays)."""
+        n, world = self._count, self.worlds[b]
+        return new_snapshot(  # positional, in field order: Snapshot(...) without its __init__
+            world.steps / world._rate,  # t_s
+            self.robot_ids,
+            rows[0:n, 0:3],  # robot_pose
+            rows[0:n, 3:6],  # robot_velocity
+            rows[0:n, WHEEL_COLUMNS],  # wheel_speed
+            slip,  # wheel_slip
+            forces,  # wheel_force_xy
+            rows[n, 0:2],  # ball_position
+            rows[n, 3:5],  # ball_velocity
+            world.last_touch,
+            world.robot_collisions,
+        )

@@ -22,6 +22,8 @@ puts write, step and read together in one call.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -50,6 +52,19 @@ def check_layout() -> None:
     for flag, where in expected.items():
         if layout[flag] != where or layout.float_stride != STATE_COLUMNS:
             raise RuntimeError(f"pymunk.batch packs {flag} at {layout[flag]}, expected {where}")
+
+
+@dataclass(frozen=True)
+class _FastCalls:
+    """The C functions and argument structs of :class:`BodyIO`'s fast read and write."""
+
+    each: Any  # cpSpaceEachBody
+    space: Any  # the cpSpace
+    get_fn: Any  # pymunk's batch getter and setter iterators
+    set_fn: Any
+    data: Any  # the pmBatchedData, whose float array is ``array``
+    array: Any
+    state: FloatArray  # the memory ``array`` points into
 
 
 class BodyIO:
@@ -81,6 +96,7 @@ class BodyIO:
         self.read: Callable[[], None] = self.public_read
         self.write: Callable[[], None] = self.public_write
         self.fast = False
+        self.fast_calls: _FastCalls | None = None
         if fast:
             self._setup_fast()
 
@@ -126,7 +142,6 @@ class BodyIO:
         except (ImportError, AttributeError, TypeError):  # pragma: no cover - another pymunk
             return
         state = self.state
-        keep = (array, data, state)  # the C structs and the memory they point to
 
         def fast_read() -> None:
             array.num = 0
@@ -143,7 +158,9 @@ class BodyIO:
         self.public_read()
         if same and np.array_equal(before, state):
             self.read, self.write, self.fast = fast_read, fast_write, True
-            self._keep = keep
+            #: What a fused step needs (:func:`space_advancer`): the C calls and their data
+            #: (which point at ``state``).
+            self.fast_calls = _FastCalls(each, space, get_fn, set_fn, data, array, state)
         else:  # pragma: no cover - pymunk changed underneath
             state[:] = before
             self.public_write()
@@ -193,7 +210,7 @@ def space_stepper(io: BodyIO) -> Callable[[float], None]:
             space.step(0.0)
             check()
 
-    fast_step.checks_bodies = True  # type: ignore[attr-defined]
+    fast_step.parts = (cp_step, cp_space, to_check, deferred)  # type: ignore[attr-defined]
     return fast_step
 
 
@@ -203,12 +220,15 @@ def space_advancer(io: BodyIO, step: Callable[[float], None]) -> Callable[[float
 
     The rows must stay those of the space's bodies (the fast read writes them in place):
     :meth:`BodyIO.check_bodies` runs before the write whenever pymunk has new bodies to look
-    at, and :func:`space_stepper`'s step runs it after deferred adds and removes; with any
-    other ``step`` it runs before the write and after the step, every time.
+    at, and after deferred adds and removes. With the fast read and write and
+    :func:`space_stepper`'s step the three are fused into one function calling chipmunk
+    directly (the same C calls in the same order); with anything else the check runs before
+    the write and after the step, every time.
     """
     write, read, check = io.write, io.read, io.check_bodies
-    to_check = getattr(io.space, "_bodies_to_check", None)
-    if to_check is None or not getattr(step, "checks_bodies", False):
+    parts = getattr(step, "parts", None)
+    calls = io.fast_calls
+    if parts is None or calls is None:
 
         def checked(dt: float) -> None:
             check()
@@ -219,11 +239,30 @@ def space_advancer(io: BodyIO, step: Callable[[float], None]) -> Callable[[float
 
         return checked
 
+    cp_step, cp_space, to_check, deferred = parts
+    each, space, get_fn, set_fn, data, array = (
+        calls.each,
+        calls.space,
+        calls.get_fn,
+        calls.set_fn,
+        calls.data,
+        calls.array,
+    )
+    pm_space = io.space
+
     def advance(dt: float) -> None:
-        if to_check:
+        if to_check:  # bodies added since the last step: refused, else pymunk checks them
             check()
-        write()
-        step(dt)
-        read()
+            pm_space.step(0.0)
+        array.num = 0  # the setter reads from the start and counts up
+        each(space, set_fn, data)
+        pm_space._locked = True
+        cp_step(cp_space, dt)
+        pm_space._locked = False
+        if deferred[0] or deferred[1] or deferred[2]:  # callbacks asked for adds or removes
+            pm_space.step(0.0)
+            check()
+        array.num = 0
+        each(space, get_fn, data)
 
     return advance

@@ -252,6 +252,12 @@ class WheelBank:
         self.probe_rows = _view(state[:, n + 1 : 3 * n + 1], (size, n, 2 * STATE_COLUMNS))
         #: The wheels' surface speeds (2, size, N): left, right.
         self.wheel_speeds = _view(z[_W, :columns], (2, size, n))
+        self._wheel_t = np.moveaxis(self.wheel_speeds, 0, -1)  # (size, N, 2)
+        self._slot_rows = [state[b, 0 : n + 1] for b in range(size)]  # robots, ball
+        self._slot_probes = list(self.probe_rows)
+        self._trig_one = np.ones((n, 7))  # observe_one's [cos, cos, sin, sin, 1, 1, 1]
+        self._trig_cos, self._trig_sin = self._trig_one[:, 0:2], self._trig_one[:, 2:4]
+        self._slip_terms = np.zeros((n, 7))
         self.pre_step, self.post_step = self._substep_functions()
 
     # --- per substep ------------------------------------------------------------------------------
@@ -345,15 +351,11 @@ class WheelBank:
         """
         n = self.count
         if slots is None:
-            state, probes, wheels = self.state[:, 0 : n + 1], self.probe_rows, self.wheel_speeds
-        elif len(slots) == 1:
-            b = slots[0]
-            state, probes = self.state[b : b + 1, 0 : n + 1], self.probe_rows[b : b + 1]
-            wheels = self.wheel_speeds[:, b : b + 1]
+            state, probes, wheels = self.state[:, 0 : n + 1], self.probe_rows, self._wheel_t
         else:
             index = np.asarray(slots, dtype=np.intp)
             state, probes = self.state[index, 0 : n + 1], self.probe_rows[index]
-            wheels = self.wheel_speeds[:, index]
+            wheels = self._wheel_t[index]
         k = len(state)
         rows: FloatArray = np.matmul(state, OBSERVE)  # [x, y, theta, vx, vy, omega, ...]
         robots = rows[:, 0:n]
@@ -361,11 +363,27 @@ class WheelBank:
         trig = self._trig[0:k]
         np.cos(theta, out=trig[:, :, 0:2])
         np.sin(theta, out=trig[:, :, 2:4])
-        robots[:, :, WHEEL_COLUMNS] = np.moveaxis(wheels, 0, -1)
+        robots[:, :, WHEEL_COLUMNS] = wheels
         terms = np.multiply(robots[:, :, _OBS_SLIP], trig)
         slip: FloatArray = np.matmul(terms, self._slip_matrix)
         forces: FloatArray = np.matmul(probes, self.push_matrix)
         return rows, slip.reshape(k, n, 2, 2), forces.reshape(k, n, 2, 2)
+
+    def observe_one(self, slot: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """:meth:`observe` of world ``slot`` alone, without the leading axis: the same products
+        on that world's 2-D rows (fewer numpy calls' worth of overhead; the same bits)."""
+        n, dot = self.count, self._dot
+        rows: FloatArray = dot(self._slot_rows[slot], OBSERVE)
+        robots = rows[0:n]
+        theta = robots[:, 2:3]
+        np.cos(theta, out=self._trig_cos)
+        np.sin(theta, out=self._trig_sin)
+        robots[:, WHEEL_COLUMNS] = self._wheel_t[slot]
+        terms = self._slip_terms
+        np.multiply(robots[:, _OBS_SLIP], self._trig_one, out=terms)
+        slip: FloatArray = dot(terms, self._slip_matrix)
+        forces: FloatArray = dot(self._slot_probes[slot], self.push_matrix)
+        return rows, slip.reshape(n, 2, 2), forces.reshape(n, 2, 2)
 
 
 class RobotFleet:

@@ -198,6 +198,7 @@ class World:
         self._half_length = self.field.half_length
         self._space_step = space_stepper(self._io)
         self._move = space_advancer(self._io, self._space_step)
+        self._pair = (slot, self.ball, self._ball_row, self.field)
         for rid in self.robot_ids:
             self.place_robot(rid, *start_pose(rid))
         self.place_ball(0.0, 0.0)
