@@ -161,9 +161,7 @@ class WorldBatch:
             out[b] = self._snapshot(b, rows_k[k], slip_k[k], forces_k[k])
         return out
 
-    def _snapshot(
-        self, b: int, rows: FloatArray, slip: FloatArray, forces: FloatArray
-    ) -> Snapshot:
+    def _snapshot(self, b: int, rows: FloatArray, slip: FloatArray, forces: FloatArray) -> Snapshot:
         """Slot ``b``'s snapshot from its observed rows (N + 1, 13), slip and forces (read-only
         arrays; views of them are the snapshot's arrays)."""
         n, world = self._count, self.worlds[b]
