@@ -15,6 +15,15 @@ same seed, so all runs simulate the same thing); ``runs_real_time_factor`` lists
 ``numpy_call_ns`` (one small numpy call, timed just before and after the run) tells how fast the
 machine was: on a shared machine the same code runs up to 1.5 times slower from one minute to
 the next.
+
+``--batch 1 8 64`` measures a :class:`~mirosot_sim.physics.batch.WorldBatch` instead: B worlds,
+each with its own driver (seeds ``seed + b``), stepped together. Per B it prints the worlds'
+substeps per second summed over the batch (``world_substeps_per_s``) and the wall time per
+world-substep (``us_per_world_substep``: set-points, ``step_tick`` and ``snapshots`` together,
+also split into ``step_us`` and ``snapshot_us`` per world-substep), the fastest of
+``--repeat`` runs. ``pymunk_step_us`` is the ceiling: pymunk's own ``Space.step`` of one of
+those worlds' spaces, left as the run ended (robots, ball and contacts in play), timed alone;
+``ceiling_fraction`` is it over ``us_per_world_substep``.
 """
 
 from __future__ import annotations
@@ -34,6 +43,7 @@ import pymunk
 from mirosot_sim.config import default_config, load_config
 from mirosot_sim.config.schema import MAX_ROBOTS_PER_TEAM, Config
 from mirosot_sim.physics import World
+from mirosot_sim.physics.batch import WorldBatch
 from mirosot_sim.teams import robot_ids
 
 #: The target of the issue: 200x real time for six driving robots and a ball at 240 Hz physics.
@@ -64,7 +74,16 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--physics-rate", type=int, help="physics_rate_hz override")
     p.add_argument("--config", help="a YAML config instead of the default")
     p.add_argument("--check", action="store_true", help=f"exit 1 below {REAL_TIME_FACTOR_FLOOR:g}x")
+    p.add_argument(
+        "--batch",
+        type=int,
+        nargs="+",
+        metavar="B",
+        help="batch sizes: B worlds stepped together (e.g. 1 8 64), instead of one world",
+    )
     args = p.parse_args(argv)
+    if args.batch and min(args.batch) < 1:
+        p.error("--batch sizes must be at least 1")
     if not 0 <= args.robots <= 2 * MAX_ROBOTS_PER_TEAM:
         p.error(f"--robots must be 0..{2 * MAX_ROBOTS_PER_TEAM}")
     if args.seconds <= 0 or args.repeat < 1:
@@ -162,6 +181,94 @@ def run_once(config: Config, robots: int, seconds: float, seed: int) -> dict[str
     }
 
 
+def run_batch(config: Config, robots: int, size: int, seconds: float, seed: int) -> dict[str, Any]:
+    """One run of ``size`` worlds stepped together, each with its own driver."""
+    per_team = max(config.robots_per_team, (robots + 1) // 2)
+    config = dataclasses.replace(config, robots_per_team=per_team)
+    batch = WorldBatch(config, robot_ids(per_team)[:robots], size)
+    drivers = [Driver(w, np.random.default_rng(seed + b)) for b, w in enumerate(batch.worlds)]
+    ticks = round(seconds * config.physics.camera_rate_hz)
+    snaps = [s for s in batch.snapshots() if s is not None]
+    for driver, snap in zip(drivers, snaps, strict=True):
+        driver.kick(snap.ball_position, scored=True)
+    stepping = observing = commanding = 0.0
+    for _ in range(ticks):
+        targets = [d.targets(s.robot_pose, s.t_s) for d, s in zip(drivers, snaps, strict=True)]
+        t0 = time.perf_counter()
+        for world, t in zip(batch.worlds, targets, strict=True):
+            world.set_wheel_targets(t)
+        t1 = time.perf_counter()
+        goals = batch.step_tick()
+        t2 = time.perf_counter()
+        snaps = [s for s in batch.snapshots() if s is not None]
+        t3 = time.perf_counter()
+        commanding += t1 - t0
+        stepping += t2 - t1
+        observing += t3 - t2
+        for driver, snap, goal in zip(drivers, snaps, goals, strict=True):
+            if goal or float(np.hypot(*snap.ball_velocity)) < BALL_STOPPED_MPS:
+                driver.kick(snap.ball_position, scored=goal != 0)
+    world_steps = size * ticks * config.physics.substeps
+    wall = commanding + stepping + observing
+    return {
+        "batch": size,
+        "world_substeps_per_s": world_steps / wall,
+        "us_per_world_substep": wall / world_steps * 1e6,
+        "step_us": stepping / world_steps * 1e6,
+        "snapshot_us": observing / world_steps * 1e6,
+        "set_points_us": commanding / world_steps * 1e6,
+        "robot_collisions": sum(w.robot_collisions for w in batch.worlds),
+        "_space": batch.worlds[-1].space,
+        "_dt": config.physics.physics_dt_s,
+    }
+
+
+def pymunk_step_us(space: pymunk.Space, dt: float, steps: int = 2000, repeat: int = 3) -> float:
+    """Wall time (us) of pymunk's own ``Space.step`` of ``space``, alone (it moves the space)."""
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            space.step(dt)
+        best = min(best, time.perf_counter() - t0)
+    return best / steps * 1e6
+
+
+def main_batch(args: argparse.Namespace, config: Config) -> int:
+    """``--batch``: the fastest of ``--repeat`` runs at each batch size, and the ceiling."""
+    results = []
+    ceiling = math.inf
+    calibration = numpy_call_ns()
+    for size in args.batch:
+        runs = [
+            run_batch(config, args.robots, size, args.seconds, args.seed)
+            for _ in range(args.repeat)
+        ]
+        best = max(runs, key=lambda r: r["world_substeps_per_s"])
+        for run in runs:
+            ceiling = min(ceiling, pymunk_step_us(run.pop("_space"), run.pop("_dt")))
+        best["runs_us_per_world_substep"] = [round(r["us_per_world_substep"], 3) for r in runs]
+        results.append({k: round(v, 3) if isinstance(v, float) else v for k, v in best.items()})
+    for r in results:
+        r["ceiling_fraction"] = round(ceiling / r["us_per_world_substep"], 3)
+    out = {
+        "benchmark": "physics_batch",
+        "robots": args.robots,
+        "physics_rate_hz": config.physics.physics_rate_hz,
+        "substeps": config.physics.substeps,
+        "solver_iterations": config.physics.solver_iterations,
+        "simulated_s_per_world": args.seconds,
+        "batches": results,
+        "pymunk_step_us": round(ceiling, 3),
+        "numpy_call_ns": round((calibration + numpy_call_ns()) / 2.0, 1),
+        "python": platform.python_version(),
+        "pymunk": pymunk.version,
+        "numpy": np.__version__,
+    }
+    print(json.dumps(out))
+    return 0
+
+
 def numpy_call_ns(calls: int = 10000, repeat: int = 3) -> float:
     """Wall time (ns) of one small numpy call here: how fast this machine is right now.
 
@@ -181,6 +288,8 @@ def numpy_call_ns(calls: int = 10000, repeat: int = 3) -> float:
 def main(argv: list[str]) -> int:
     args = parse_args(argv)
     config = bench_config(args)
+    if args.batch:
+        return main_batch(args, config)
     runs = []
     for _ in range(args.repeat):
         calibration = numpy_call_ns()

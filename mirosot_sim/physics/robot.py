@@ -285,10 +285,18 @@ class WheelBank:
             self._probe_matrix,
         )
         direct_u, direct_columns = self._direct_u, self._direct_columns
+        multiply, add, dt = np.multiply, np.add, self.dt
+        thetas, omegas = robots[..., ANGLE], robots[..., OMEGA]
+        heading = np.zeros(shape) if size > 1 else None
 
         def pre_step() -> None:
             """The commands, the wheels' free speeds, and the probes' rows in the state buffer."""
-            dot(robots, e_theta, out=ztheta)  # the heading during the solve
+            if heading is None:
+                dot(robots, e_theta, out=ztheta)  # the heading during the solve
+            else:  # the same sum elementwise: numpy's N-D dot makes a BLAS call per robot
+                multiply(omegas, dt, out=heading)
+                add(thetas, heading, out=ztheta)
+                add(ztheta, 0.0, out=ztheta)  # a -0 sum is +0, as the product's
             dot(loop_matrix, z_loop, out=zu)
             clip(zu, low, high, out=zu)
             if self._any_direct:  # the worlds driven by direct commands keep theirs
