@@ -38,3 +38,24 @@ def test_bench_physics_through_the_cli(capsys: pytest.CaptureFixture[str]) -> No
 def test_bench_physics_rejects_bad_arguments() -> None:
     with pytest.raises(SystemExit):
         main(["--robots", "23"])  # 11 a side at most
+
+
+def test_bench_physics_batch_prints_figures_per_batch_size(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["--batch", "1", "3", "--seconds", "0.2", "--repeat", "1"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["benchmark"] == "physics_batch"
+    assert [r["batch"] for r in out["batches"]] == [1, 3]
+    for r in out["batches"]:
+        assert r["world_substeps_per_s"] > 0.0
+        assert r["us_per_world_substep"] == pytest.approx(
+            r["step_us"] + r["snapshot_us"] + r["set_points_us"], rel=0.01
+        )
+        assert 0.0 < r["ceiling_fraction"] < 1.5
+    assert out["pymunk_step_us"] > 0.0
+
+
+def test_bench_physics_batch_rejects_a_batch_of_none() -> None:
+    with pytest.raises(SystemExit):
+        main(["--batch", "0"])
