@@ -21,9 +21,10 @@ each with its own driver (seeds ``seed + b``), stepped together. Per B it prints
 substeps per second summed over the batch (``world_substeps_per_s``) and the wall time per
 world-substep (``us_per_world_substep``: set-points, ``step_tick`` and ``snapshots`` together,
 also split into ``step_us`` and ``snapshot_us`` per world-substep), the fastest of
-``--repeat`` runs. ``pymunk_step_us`` is the ceiling: pymunk's own ``Space.step`` of one of
-those worlds' spaces, left as the run ended (robots, ball and contacts in play), timed alone;
-``ceiling_fraction`` is it over ``us_per_world_substep``.
+``--repeat`` runs. ``pymunk_step_us`` is the ceiling: pymunk's own ``Space.step`` of
+the batch's spaces, left as the run ended (robots, ball and contacts in play), stepped one
+after the other as the batch steps them (the fastest of the runs); ``ceiling_fraction`` is it
+over ``us_per_world_substep``.
 """
 
 from __future__ import annotations
@@ -218,26 +219,25 @@ def run_batch(config: Config, robots: int, size: int, seconds: float, seed: int)
         "snapshot_us": observing / world_steps * 1e6,
         "set_points_us": commanding / world_steps * 1e6,
         "robot_collisions": sum(w.robot_collisions for w in batch.worlds),
-        "_space": batch.worlds[-1].space,
-        "_dt": config.physics.physics_dt_s,
+        "pymunk_step_us": pymunk_step_us([w.space for w in batch.worlds], batch.dt),
     }
 
 
-def pymunk_step_us(space: pymunk.Space, dt: float, steps: int = 2000, repeat: int = 3) -> float:
-    """Wall time (us) of pymunk's own ``Space.step`` of ``space``, alone (it moves the space)."""
-    best = math.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(steps):
+def pymunk_step_us(spaces: list[pymunk.Space], dt: float, steps: int = 4000) -> float:
+    """Wall time (us) of pymunk's own ``Space.step`` of each of ``spaces``, stepped one after
+    the other as the batch steps them (so their memory comes and goes from the caches alike),
+    about ``steps`` space-steps in all; it moves the spaces (their worlds are done with)."""
+    rounds = max(1, steps // len(spaces))
+    t0 = time.perf_counter()
+    for _ in range(rounds):
+        for space in spaces:
             space.step(dt)
-        best = min(best, time.perf_counter() - t0)
-    return best / steps * 1e6
+    return (time.perf_counter() - t0) / (rounds * len(spaces)) * 1e6
 
 
 def main_batch(args: argparse.Namespace, config: Config) -> int:
     """``--batch``: the fastest of ``--repeat`` runs at each batch size, and the ceiling."""
     results = []
-    ceiling = math.inf
     calibration = numpy_call_ns()
     for size in args.batch:
         runs = [
@@ -245,12 +245,10 @@ def main_batch(args: argparse.Namespace, config: Config) -> int:
             for _ in range(args.repeat)
         ]
         best = max(runs, key=lambda r: r["world_substeps_per_s"])
-        for run in runs:
-            ceiling = min(ceiling, pymunk_step_us(run.pop("_space"), run.pop("_dt")))
+        best["pymunk_step_us"] = min(r["pymunk_step_us"] for r in runs)
+        best["ceiling_fraction"] = best["pymunk_step_us"] / best["us_per_world_substep"]
         best["runs_us_per_world_substep"] = [round(r["us_per_world_substep"], 3) for r in runs]
         results.append({k: round(v, 3) if isinstance(v, float) else v for k, v in best.items()})
-    for r in results:
-        r["ceiling_fraction"] = round(ceiling / r["us_per_world_substep"], 3)
     out = {
         "benchmark": "physics_batch",
         "robots": args.robots,
@@ -259,7 +257,6 @@ def main_batch(args: argparse.Namespace, config: Config) -> int:
         "solver_iterations": config.physics.solver_iterations,
         "simulated_s_per_world": args.seconds,
         "batches": results,
-        "pymunk_step_us": round(ceiling, 3),
         "numpy_call_ns": round((calibration + numpy_call_ns()) / 2.0, 1),
         "python": platform.python_version(),
         "pymunk": pymunk.version,

@@ -53,7 +53,7 @@ def test_bench_physics_batch_prints_figures_per_batch_size(
             r["step_us"] + r["snapshot_us"] + r["set_points_us"], rel=0.01
         )
         assert 0.0 < r["ceiling_fraction"] < 1.5
-    assert out["pymunk_step_us"] > 0.0
+        assert r["pymunk_step_us"] > 0.0
 
 
 def test_bench_physics_batch_rejects_a_batch_of_none() -> None:
