@@ -33,12 +33,15 @@ the ground whose torque is capped at the losses' force times the arm. They are s
 rest, so they oppose the wheel's turn at the end of the step and hold a wheel at rest against
 a smaller drive (static friction).
 
-Every number here is per substep and vectorised over the N robots' 2N wheels (left, right): a
-substep is 6 numpy calls on small arrays, four of them matrix products with constant matrices.
+Every number here is per substep and vectorised over the wheels (left, right) of all robots of
+all worlds of a batch (:class:`WheelBank`; a lone world is a batch of one): a substep is 6 to 8
+numpy calls on small arrays, four of them matrix products with constant matrices, whatever the
+number of worlds. :class:`RobotFleet` is one world's robots: its pymunk bodies and joints, and
+views of its columns of the bank.
 
-The state buffer this module reads and writes is the world's batched body array: one row
-``[angle, x, y, vx, vy, omega]`` per body, the N robots first, then the ball, then the 2N probes
-(robot i's left and right), then the static body.
+The state buffer this module reads and writes is the batch's body array (worlds, bodies, 6):
+per world one row ``[angle, x, y, vx, vy, omega]`` (rad, m, m/s, rad/s) per body, the N robots
+first, then the ball, then the 2N probes (robot i's left and right), then the static body.
 
 :func:`reference_substep` is the same substep for one robot in plain Python, wheel by wheel, as
 the physics reads (command, free speed, the solver's friction-limited force, wheel, body); the
