@@ -104,6 +104,8 @@ class WorldBatch:
         """``steps`` substeps of the worlds in ``slots`` (None: all); goals per slot."""
         size = self.size
         goals = [0] * size
+        if slots is not None and not slots:
+            return goals
         if slots is None:
             worlds, saved = self.worlds, None
         else:
@@ -114,7 +116,7 @@ class WorldBatch:
         moves = self._moves if slots is None else [w._move for w in worlds]
         pre_step, post_step = self._pre_step, self._post_step
         dt = self.dt
-        hl = worlds[0]._half_length if worlds else 0.0
+        hl = worlds[0]._half_length
         for _ in range(steps):
             pre_step()
             for move in moves:
@@ -143,6 +145,8 @@ class WorldBatch:
 
     def _snapshots(self, slots: Sequence[int] | None) -> list[Snapshot | None]:
         out: list[Snapshot | None] = [None] * self.size
+        if slots is not None and not slots:
+            return out
         if slots is None and self.size == 1:
             slots = (0,)
         if slots is not None and len(slots) == 1:

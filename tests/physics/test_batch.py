@@ -201,6 +201,10 @@ def test_an_inactive_slot_is_untouched() -> None:
     assert batch.wheels.z[:, cols].tobytes() == wheels[:, cols].tobytes()
     assert batch.worlds[1].steps == CONFIG.physics.substeps
     assert batch.worlds[0].steps == 2 * CONFIG.physics.substeps
+    state = batch.state.copy()
+    assert batch.step_tick([False] * 3) == [0, 0, 0]
+    assert batch.snapshots([False] * 3) == [None, None, None]
+    assert batch.state.tobytes() == state.tobytes()
 
 
 def test_bad_masks_and_sizes_are_refused() -> None:
