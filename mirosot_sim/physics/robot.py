@@ -349,9 +349,9 @@ class WheelBank:
 
     def observe(self, slots: Sequence[int] | None) -> tuple[FloatArray, FloatArray, FloatArray]:
         """What the snapshots of worlds ``slots`` (None: all) show, as new arrays over them:
-        :func:`observe`'s rows (K, N + 1, 13) of the robots and the ball (the robots' last
-        columns hold the wheel speeds), the wheels' slip (K, N, 2, 2) and their ground forces
-        (K, N, 2, 2) (:meth:`RobotFleet.wheel_forces_xy`).
+        observation rows (K, N + 1, 13) (:data:`OBSERVE`) of the robots and the ball (the
+        robots' last columns hold the wheel speeds), the wheels' slip (K, N, 2, 2) and their
+        ground forces (K, N, 2, 2) (:meth:`RobotFleet.wheel_forces_xy`).
 
         The slip is the velocity of each wheel's contact point relative to its surface
         velocity, in the robot's frame: ``[..., wheel, 0]`` longitudinal (the point's speed
@@ -554,12 +554,6 @@ WHEEL_COLUMNS = slice(11, 13)
 OBSERVE = np.zeros((STATE_COLUMNS, _OBS_COLUMNS))
 for _col, _src in enumerate((X, Y, ANGLE, VX, VY, OMEGA, VX, VY, VY, VX, OMEGA)):
     OBSERVE[_src, _col] = 1.0
-
-
-def observe(state_rows: FloatArray) -> FloatArray:
-    """Observation rows (K, 13) of state-buffer rows (K, 6): see :data:`OBSERVE`."""
-    rows: FloatArray = np.dot(state_rows, OBSERVE)
-    return rows
 
 
 def slip_matrix(half_track: float) -> FloatArray:

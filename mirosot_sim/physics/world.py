@@ -10,12 +10,12 @@ of the *state buffer* (every body's ``[angle, x, y, vx, vy, omega]`` in one nump
 world's slot of its :class:`~mirosot_sim.physics.batch.WorldBatch`'s buffer, see
 :mod:`~mirosot_sim.physics.bodyio`), the buffer is written into pymunk in one call, the space
 steps ``dt``, the buffer is read back in one call, the wheels integrate the ground forces the
-solver applied, and the ball's friction mode is advanced. A world built alone is a batch of
-one; in a batch, the numpy calls serve all its worlds at once (see there). Python touches pymunk only in those
-three calls; the rest is numpy on small arrays and a few plain floats (about 15 microseconds a
-substep for six robots, see ``mirosot-sim bench physics``). A placement writes the buffer too,
-so the next write carries it into pymunk; a body's attributes must never be set directly, or
-the next write would undo it.
+solver applied, and the ball's friction mode is advanced. A world built alone is a batch of one;
+in a batch, the numpy calls serve all its worlds at once (see there). Python touches pymunk only
+in those three calls; the rest is numpy on small arrays and a few plain floats (about 15
+microseconds a substep for six robots, see ``mirosot-sim bench physics``). A placement writes
+the buffer too, so the next write carries it into pymunk; a body's attributes must never be set
+directly, or the next write would undo it.
 
 Contacts: walls, robots and ball carry collision types :data:`WALL`, :data:`ROBOT`,
 :data:`BALL`. Elasticity and friction are per shape and multiply: walls and robots both get the
