@@ -19,6 +19,9 @@ OWNERS = {
     "Pilot": ("match/pilot.py", {"match"}),
     "World": ("physics/world.py", {"physics", "match"}),
     "Striker": ("strategy/actions.py", {"strategy", "match"}),
+    "Strike": ("strike/phases.py", {"strike"}),
+    "RunIn": ("strike/phases.py", {"strike"}),
+    "Meeting": ("strike/meeting.py", {"strike"}),
 }
 
 

@@ -31,12 +31,12 @@ from mirosot_sim.strategy.default import (
     STUCK_S,
     WAIT_BESIDE_AREA,
     DefaultStrategy,
-    _facing_a_wall,
     _make_layout,
     _pushing,
 )
 from mirosot_sim.strategy.selection import ArrivalSelector, earliest_arrival, intercept
-from mirosot_sim.strategy.travel import (
+from mirosot_sim.strike import approach, model
+from mirosot_sim.strike.travel import (
     ESTIMATE_SAMPLES,
     UNIFORM_U,
     profile_time,
@@ -145,14 +145,14 @@ def test_earliest_arrival_bounds_the_intercept_time_from_below() -> None:
 
 def test_hit_speed_inverts_the_body_collision() -> None:
     # 1 m/s of robot sends a resting ball off at (1 + e) m_r / (m_r + m_b): 1.393 m/s by default
-    assert actions.ball_speed_after_hit(1.0, CONFIG) == pytest.approx(1.393, abs=1e-3)
-    assert actions.hit_speed_for(1.393, CONFIG) == pytest.approx(1.0, abs=1e-3)
-    assert actions.hit_speed_for(10.0, CONFIG) == CONFIG.planner.vmax_mps  # clamped
+    assert model.ball_speed_after_hit(1.0, CONFIG) == pytest.approx(1.393, abs=1e-3)
+    assert model.hit_speed_for(1.393, CONFIG) == pytest.approx(1.0, abs=1e-3)
+    assert model.hit_speed_for(10.0, CONFIG) == CONFIG.planner.vmax_mps  # clamped
 
 
 def test_hit_point_is_behind_the_ball_along_the_aim() -> None:
     cmd = actions.hit_command((0.0, 0.0), (0.5, 0.0), 1.0, CONFIG)
-    assert cmd.x == pytest.approx(-actions.contact_offset(CONFIG))
+    assert cmd.x == pytest.approx(-model.contact_offset(CONFIG))
     assert cmd.y == pytest.approx(0.0) and cmd.theta == pytest.approx(0.0)
 
 
@@ -171,11 +171,11 @@ def test_a_robot_in_front_of_the_ball_goes_round_it() -> None:
     in_front = robot("home2", 0.15, 0.0, math.pi)  # between the ball and the aim, facing it
     cmd = actions.hit_command(ball, (0.7, 0.0), 1.0, CONFIG, FIELD, in_front)
     # not a strike through the ball: a point on a circle round it, off the line
-    assert math.hypot(cmd.x - ball[0], cmd.y - ball[1]) > actions.contact_offset(CONFIG)
+    assert math.hypot(cmd.x - ball[0], cmd.y - ball[1]) > model.contact_offset(CONFIG)
     assert abs(cmd.y) > 0.05
     behind = robot("home2", -0.3, 0.0, 0.0)
     strike = actions.hit_command(ball, (0.7, 0.0), 1.0, CONFIG, FIELD, behind)
-    assert strike.x == pytest.approx(-actions.contact_offset(CONFIG))
+    assert strike.x == pytest.approx(-model.contact_offset(CONFIG))
 
 
 def test_the_travel_estimate_is_run_profile_on_its_grid_to_the_bit() -> None:
@@ -204,7 +204,7 @@ def test_wall_directions_and_shot_aims_match_their_plain_definitions() -> None:
     """``reachable_direction`` and ``shot_aim`` against a literal reading of their docstrings
     (Field.clear_of_walls for every direction; every aim scored)."""
     rng = np.random.default_rng(8)
-    d, size = actions.contact_offset(CONFIG), CONFIG.robot.size_m
+    d, size = model.contact_offset(CONFIG), CONFIG.robot.size_m
     hl, hw = FIELD.half_length, FIELD.half_width
     width = size / 2.0 + CONFIG.ball.diameter_m / 2.0
     for _ in range(400):
@@ -213,7 +213,7 @@ def test_wall_directions_and_shot_aims_match_their_plain_definitions() -> None:
         expected = next(
             (
                 theta2 + step
-                for step in actions.WALL_DIRECTION_STEPS
+                for step in approach.WALL_DIRECTION_STEPS
                 if FIELD.clear_of_walls(
                     ball[0] - d * math.cos(theta2 + step),
                     ball[1] - d * math.sin(theta2 + step),
@@ -222,7 +222,7 @@ def test_wall_directions_and_shot_aims_match_their_plain_definitions() -> None:
             ),
             theta2,
         )
-        assert actions.reachable_direction(ball, theta2, d, size, FIELD) == expected
+        assert approach.reachable_direction(ball, theta2, d, size, FIELD) == expected
 
         own = tuple(robot(f"home{i}", *pair(rng.uniform(-0.8, 0.8, 2)), 0.0) for i in (1, 2, 3))
         opponents = tuple(robot(f"away{i}", *pair(rng.uniform(0.0, hl, 2)), 0.0) for i in (1, 2, 3))
@@ -356,23 +356,6 @@ def test_the_supporter_keeps_its_distance_from_the_attacker_itself() -> None:
     assert DefaultStrategy._apart_from(far, attack, attacker, layout) == far
 
 
-@pytest.mark.parametrize(
-    ("y", "heading_deg", "pinned"),
-    [(-0.60, -70.0, True), (-0.60, 110.0, False), (-0.50, -70.0, False)],
-)
-def test_a_robot_facing_a_wall_it_touches_does_not_push_on_its_wheels(
-    y: float, heading_deg: float, pinned: bool
-) -> None:
-    """Seen in a full match: a field player at the side wall (centre 5 cm from it, within its
-    half diagonal of 5.3 cm) facing 70 degrees into it pushed a stuck ball on its wheels for
-    10 s: it could neither go on nor turn, and the referee gave a free ball. A robot that
-    faces a wall it touches is pinned (it strikes from a run-up instead); facing away, or clear
-    of the wall, it is not."""
-    r = robot("away2", 0.50, y, math.radians(heading_deg))
-    v = TeamView(0.0, "away", (r,), (), np.array([0.57, -0.63]), np.zeros(2), FIELD, CONFIG)
-    assert _facing_a_wall(v, r) is pinned
-
-
 def test_going_round_a_ball_in_a_corner_aims_at_reachable_points() -> None:
     """The ball rests by the end wall near a corner (seen in a match: the attacker chased a
     point of its orbit 11 cm beyond the side wall and stayed pinned in the corner until the
@@ -424,17 +407,17 @@ def test_a_strike_under_way_goes_on_where_a_fresh_one_would_line_up() -> None:
     """The strike phase's hysteresis lives in ``Striker``: the default team's hits and a
     ``HitBall``'s go through it."""
     ball, aim = (0.0, 0.0), (0.7, 0.0)
-    d = actions.contact_offset(CONFIG)  # 0.0585 m
+    d = model.contact_offset(CONFIG)  # 0.0585 m
     lined_up = robot("home2", -0.3, 0.0, 0.0)  # behind the ball, in line, facing the aim
     close = robot("home2", -0.5 * d, 0.01, 0.0)  # half the contact offset behind: too close
     striker = actions.Striker()
     fresh_view = view((close,), ball)
     first = actions.Striker().hit(ball, aim, 1.0, fresh_view, close)
     assert isinstance(first, GoToPose)  # not lined up yet: back to the run-up point
-    assert first.x == pytest.approx(-(d + actions.RUN_UP_M))  # 0.3085 m behind the ball
+    assert first.x == pytest.approx(-(d + model.RUN_UP_M))  # 0.3085 m behind the ball
     strike = striker.hit(ball, aim, 1.0, view((lined_up,), ball), lined_up)
     assert isinstance(strike, PlanTo) and striker.striking
-    assert strike.x == pytest.approx(-d) and strike.speed_mps == actions.hit_speed_for(1.0, CONFIG)
+    assert strike.x == pytest.approx(-d) and strike.speed_mps == model.hit_speed_for(1.0, CONFIG)
     kept = striker.hit(ball, aim, 1.0, fresh_view, close)  # the same place, mid-strike
     assert isinstance(kept, PlanTo) and striker.striking
     # a HitBall towards the same aim resolves through the same striker

@@ -58,13 +58,9 @@ from mirosot_sim.match.pilot import Pilot
 from mirosot_sim.match.scenario import Scenario, StartState, TeamSpec
 from mirosot_sim.match.script import Hit, ScriptCommand
 from mirosot_sim.planning import Limits, plan_path
-from mirosot_sim.strategy.actions import (
-    PLANNED_RUN_IN_M,
-    RUN_IN_M,
-    contact_offset,
-    hit_speed_for,
-)
 from mirosot_sim.strategy.commands import PlanTo
+from mirosot_sim.strike.approach import PLANNED_RUN_IN_M, RUN_IN_M
+from mirosot_sim.strike.model import contact_offset, hit_speed_for
 from mirosot_sim.teams import team_of
 
 ROBOT = "home1"

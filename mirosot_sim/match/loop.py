@@ -560,7 +560,7 @@ class Match:
             return HOLD
         forced = self._overrides.get(rid)
         if isinstance(forced, HitBall) and self.world.last_touch == rid:
-            if self.teams[team_of(rid)].strikers[rid].striking:  # struck: the script's hit is done
+            if self.teams[team_of(rid)].strikers[rid].touched():  # struck: the script's hit is done
                 forced = self._overrides[rid] = Hold()
             else:  # brushed the ball on the way round it: not the hit yet
                 self.world.forget_touch()

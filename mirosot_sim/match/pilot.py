@@ -20,7 +20,8 @@ cost more than the arithmetic.
 Each kind of command has its executor, with its own state: :class:`PoseExecutor` (``GoToPose``:
 backing off a wall), :class:`PlanFollower` (``PlanTo``: the plan, when it was made and for
 what), :class:`WaypointExecutor` (``FollowWaypoints``: the point it is on), :class:`StrikeExecutor`
-(``PlanTo.strike``: the contact point, the run-in); ``Hold`` and ``WheelSpeeds`` have none.
+(``PlanTo.strike``: the strike's run-in phases, :class:`mirosot_sim.strike.phases.RunIn`);
+``Hold`` and ``WheelSpeeds`` have none.
 All of them drive through the robot's :class:`Motion` (what it was last asked for, the start of
 the next tick's shaping). Plan wall time is metered here for the match's metrics only: nothing
 in the simulation reads it.
@@ -56,7 +57,6 @@ from mirosot_sim.planning import (
     plan_path,
 )
 from mirosot_sim.planning.trajectory import ReferencePoint
-from mirosot_sim.strategy.actions import PLANNED_RUN_IN_M, RUN_IN_M
 from mirosot_sim.strategy.commands import (
     Command,
     FollowWaypoints,
@@ -65,6 +65,7 @@ from mirosot_sim.strategy.commands import (
     PlanTo,
     WheelSpeeds,
 )
+from mirosot_sim.strike import Phase, RunIn, facing_a_wall
 
 #: Re-plan when the target moved more than this (m) or turned more than this (rad).
 REPLAN_TARGET_M = 0.03
@@ -80,34 +81,6 @@ MIN_REPLAN_TICKS = 3
 #: After the plan ends the robot keeps going along the target heading at the hit speed for this
 #: long (s) before it holds: it is striking the ball.
 FOLLOW_THROUGH_S = 0.25
-#: A strike's final approach (``PlanTo.strike``): the plan ends RUN_IN_M (m) behind the contact
-#: point, on the line of the hit; from there (or from RUN_IN_ENTRY_M further back, once the
-#: robot is within LINE_ACROSS_M of the line) the robot runs straight along the line at the hit
-#: speed, through the contact point and STRIKE_FOLLOW_THROUGH_M past it. A cubic's end has
-#: the curvature its control points give it: the robot would still be turning at contact, and
-#: its turning face would drag the ball sideways (about 2.6 rad/s and 4 degrees before).
-RUN_IN_ENTRY_M = 0.03
-LINE_ACROSS_M = 0.04
-PLANNED_LINE_ACROSS_M = 0.03  # ... for a strike by the planned approach (PlanTo.planned)
-STRIKE_FOLLOW_THROUGH_M = 0.10
-#: The run-in's line tracking: omega = -v (LINE_GAIN_Y e_y) - LINE_GAIN_THETA e_theta (1/m^2,
-#: 1/s) with e_y the signed distance to the line and e_theta the heading error: heading first
-#: (the ball leaves along the face's normal), the line second (where on the face it is hit).
-LINE_GAIN_Y = 40.0
-LINE_GAIN_THETA = 12.0
-#: ... and in the last LINE_HOLD_M (m) before contact the heading only: a robot a little off
-#: the line hits the ball off the face's centre (the face is 7.5 cm wide), which does not turn
-#: the ball, while turning onto the line there would (a turning face drags the ball along).
-LINE_HOLD_M = 0.05
-#: A strike is new when its contact point moved more than this (m) since the last tick; one
-#: that starts less than RUN_IN_M + RUN_IN_PLAN_M (m) behind its contact point has no room for
-#: a plan onto the line before the run-in: it is planned to the contact point directly.
-NEW_STRIKE_M = 0.08
-#: A robot within ON_LINE_M (m) of the line of the hit and ON_LINE_RAD of its heading runs the
-#: line straight from wherever it is behind the contact point.
-ON_LINE_M = 0.015
-ON_LINE_RAD = math.radians(8.0)
-RUN_IN_PLAN_M = 0.05
 #: Avoidance: candidates at most per re-plan (the search cost), and how often (camera ticks) a
 #: kept plan is re-tested against fresh estimates of the other robots.
 AVOIDANCE_EVALUATIONS = 12
@@ -121,12 +94,10 @@ LOOKAHEAD_TICKS = 1.0
 POSE_DISTANCE_GAIN_1_S = 5.0
 #: Share of a hop's straight-line acceleration room that a plan's hit speed may use.
 REACHABLE_SHARE = 0.8
-#: A robot whose corner is on a wall and which faces into it backs off at this speed (m/s),
-#: for WALL_BACK_OFF_TICKS camera ticks;
-#: "on the wall": a step of WALL_STEP_M (m) forwards would bring its centre within its half
-#: diagonal of the walls (a pose controller pushing it there pins it: it cannot turn either).
+#: A robot whose corner is on a wall and which faces into it (``strike.facing_a_wall``: a pose
+#: controller pushing it there pins it, it cannot turn either) backs off at this speed (m/s),
+#: for WALL_BACK_OFF_TICKS camera ticks.
 WALL_BACK_OFF_MPS = 0.2
-WALL_STEP_M = 0.01
 WALL_BACK_OFF_TICKS = 12
 #: A waypoint counts as passed within this distance (m).
 WAYPOINT_REACHED_M = 0.05
@@ -264,17 +235,9 @@ class PoseExecutor:
         return motion.wheels(v, omega)
 
     def into_wall(self, pose: Sequence[float]) -> bool:
-        """Whether the robot at ``pose`` may have a corner on a wall and faces into it: a
-        short step forwards would bring its centre nearer the walls than its half diagonal,
-        one backwards would not."""
-        field, reach = self.field, self.half_diagonal
-        x, y, theta = pose
-        if field.clear_of_walls(x, y, reach + WALL_STEP_M):
-            return False  # the common case: far from every wall
-        dx, dy = WALL_STEP_M * math.cos(theta), WALL_STEP_M * math.sin(theta)
-        return not field.clear_of_walls(x + dx, y + dy, reach) and field.clear_of_walls(
-            x - dx, y - dy, reach
-        )
+        """Whether the robot at ``pose`` may have a corner on a wall, faces into it and can back
+        away from it (:func:`~mirosot_sim.strike.approach.facing_a_wall`)."""
+        return facing_a_wall(self.field, pose[0], pose[1], pose[2], self.half_diagonal, True)
 
 
 class PlanFollower:
@@ -533,23 +496,18 @@ class WaypointExecutor:
 
 
 class StrikeExecutor:
-    """``PlanTo.strike``: a plan to the run-in point, then straight along the line of the hit at
-    the hit speed through the contact point (the final approach), then a stop.
-
-    State: ``at`` (the strike's contact point), ``direct`` (planned straight to it, with no
-    room for a run-in), ``run_in`` (on the final approach).
-    """
+    """``PlanTo.strike``: the strike's :class:`~mirosot_sim.strike.phases.RunIn` carried out:
+    a plan to the run-in point (``PLAN``) or to the contact point (``DIRECT``), straight along
+    the line of the hit at the hit speed through the contact point (``RUN_IN``), then a stop
+    (``PAST``). State: ``run_in`` (the phases)."""
 
     def __init__(self, follower: PlanFollower, motion: Motion) -> None:
         self.follower, self.motion = follower, motion
-        self.at: tuple[float, float] | None = None
-        self.direct = False
-        self.run_in = False
+        self.run_in = RunIn()
 
     def clear(self) -> None:
         """No strike under way (the robot follows a plain plan)."""
-        self.run_in = False
-        self.at = None
+        self.run_in.clear()
 
     def drive(
         self,
@@ -561,58 +519,21 @@ class StrikeExecutor:
         scene: RobotScene,
         row: int,
     ) -> tuple[float, float]:
-        c, s = math.cos(cmd.theta), math.sin(cmd.theta)
-        dx, dy = pose[0] - cmd.x, pose[1] - cmd.y
-        along, across = c * dx + s * dy, c * dy - s * dx  # from the contact point (m)
-        heading_error = angle_diff(pose[2], cmd.theta)
-        on_line = abs(across) <= ON_LINE_M and abs(heading_error) <= ON_LINE_RAD
-        last = self.at
-        planned = cmd.planned
-        run_in_m = PLANNED_RUN_IN_M if planned else RUN_IN_M
-        if last is None or math.hypot(cmd.x - last[0], cmd.y - last[1]) > NEW_STRIKE_M:
-            # a new strike: too near for a plan onto the line and a run-in, the plan goes to
-            # the contact point itself and its follow-through strikes (the paper's hit); a
-            # planned one only from close behind it (it may start anywhere round the ball)
-            if planned:
-                self.direct = (
-                    not on_line
-                    and -(run_in_m + RUN_IN_PLAN_M) < along <= 0.0
-                    and abs(across) <= 2.0 * PLANNED_LINE_ACROSS_M
-                )
-            else:
-                self.direct = not on_line and -along < RUN_IN_M + RUN_IN_PLAN_M
-        self.at = (cmd.x, cmd.y)
+        run_in = self.run_in
+        phase = run_in.step(pose, cmd.x, cmd.y, cmd.theta, cmd.speed_mps, cmd.planned)
         follower = self.follower
-        if self.direct:
-            self.run_in = False
+        if phase is Phase.DIRECT:
             return follower.drive(tick, t_s, pose, velocity, replace(cmd, strike=False), scene, row)
-        entry = run_in_m + (2.0 if self.run_in else 1.0) * RUN_IN_ENTRY_M  # hysteresis
-        if planned:
-            if self.run_in and along > STRIKE_FOLLOW_THROUGH_M:
-                self.run_in = False  # past the contact point: struck, or the ball moved on
-            enter = (on_line and along <= 0.0) or (
-                -entry <= along <= (STRIKE_FOLLOW_THROUGH_M if self.run_in else 0.0)
-                and (self.run_in or abs(across) <= PLANNED_LINE_ACROSS_M)
-            )
-        else:
-            enter = on_line or (along >= -entry and (self.run_in or abs(across) <= LINE_ACROSS_M))
-        if enter:
-            # on the line and facing the aim already, no plan is needed (a short one from
-            # rest can be slow to start): the run along it speeds up within traction
-            self.run_in = True
-            follower.ref = None
-            motion = self.motion
-            if along > STRIKE_FOLLOW_THROUGH_M:
-                return motion.stop()
-            v = cmd.speed_mps * math.cos(heading_error)
-            omega = -LINE_GAIN_THETA * math.sin(heading_error)
-            if along < -LINE_HOLD_M:  # the last stretch holds the heading only
-                omega -= v * LINE_GAIN_Y * across
-            v, omega = motion.within_traction(v, omega)
-            return motion.wheels(v, omega)
-        self.run_in = False
-        run_in = PlanTo(cmd.x - run_in_m * c, cmd.y - run_in_m * s, cmd.theta, cmd.speed_mps)
-        return follower.drive(tick, t_s, pose, velocity, run_in, scene, row)
+        if phase is Phase.PLAN:
+            x, y = run_in.target
+            to = PlanTo(x, y, cmd.theta, cmd.speed_mps)
+            return follower.drive(tick, t_s, pose, velocity, to, scene, row)
+        follower.ref = None
+        motion = self.motion
+        if phase is Phase.PAST:
+            return motion.stop()
+        v, omega = motion.within_traction(*run_in.command)
+        return motion.wheels(v, omega)
 
 
 class Pilot:
@@ -668,7 +589,7 @@ class Pilot:
     @property
     def on_run_in(self) -> bool:
         """Whether the robot is on a strike's final approach, straight along the line of the hit."""
-        return self.strike.run_in
+        return self.strike.run_in.running
 
     def within_traction(self, v: float, omega: float) -> tuple[float, float]:
         """A tracking command shaped to what the wheels' friction allows in one tick."""

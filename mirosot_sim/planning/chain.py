@@ -14,7 +14,7 @@ robot to be slower at P than it is.
 
 This is the planner's one profile pipeline: ``run_profile`` (one curve, what the optimisers
 evaluate and what a ``Plan`` holds) and ``profile_chain`` (the deviations) both end in
-``profile_pieces``; ``strategy.travel`` has the float copy of its arithmetic for the travel
+``profile_pieces``; ``strike.travel`` has the float copy of its arithmetic for the travel
 estimate, pinned to it bit for bit by the tests. The chain's own verdict (``Chain.reasons``)
 is kinematic: v0 at P, vs at S, no cusp, no stop inside.
 

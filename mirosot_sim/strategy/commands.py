@@ -55,8 +55,8 @@ class PlanTo:
     This is the paper's problem: S = (x, y), theta2 = ``theta``, vs = ``speed_mps``.
     ``strike``: (x, y) is where the robot's centre meets the ball; the pilot's plan ends on a
     straight run-in along ``theta`` at ``speed_mps`` through it (its final approach).
-    ``planned``: a strike by the planned approach (``actions.hit_command``'s): its run-in is
-    ``actions.PLANNED_RUN_IN_M`` long and entered only from behind the contact point.
+    ``planned``: a strike by the planned approach (``strike.approach.hit_pose``'s): its run-in is
+    ``strike.approach.PLANNED_RUN_IN_M`` long and entered only from behind the contact point.
     """
 
     x: float

@@ -46,6 +46,8 @@ from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.strategy.commands import Command, GoToPose, Hold, PlanTo, WheelSpeeds
 from mirosot_sim.strategy.selection import ArrivalSelector
 from mirosot_sim.strategy.speeds import SpeedsOf, TeamSpeeds
+from mirosot_sim.strike.approach import ALIGNED_COS, LINE_SLOPE, facing_a_wall
+from mirosot_sim.strike.model import contact_offset
 
 #: Keeper stands this far in front of its goal line (m): its half diagonal (5.3 cm) and the
 #: pilot's wall step (1 cm) and a little. At 5 cm, a keeper turned a few degrees towards its
@@ -139,9 +141,8 @@ UNSTICK_PROBE_M = 0.12
 #: the robot-ball line), turning at most PUSH_TURN_RAD_S while it does.
 UNSTICK_BEHIND_COS = 0.5
 PUSH_TURN_RAD_S = 8.0
-#: ... unless a step of WALL_STEP_M (m) ahead would bring its centre within its half diagonal
-#: of a wall: pinned there, it strikes from a run-up instead.
-WALL_STEP_M = 0.01
+#: ... unless it faces a wall it touches (``strike.facing_a_wall``): pinned there, it strikes
+#: from a run-up instead.
 
 
 class _Layout(NamedTuple):
@@ -287,7 +288,7 @@ class DefaultStrategy:
         aim = (bx + dx / d, by + dy / d)
         distance = math.hypot(bx - robot.x, by - robot.y)
         behind = (bx - robot.x) * dx + (by - robot.y) * dy >= UNSTICK_BEHIND_COS * distance * d
-        gap = distance - actions.contact_offset(view.config, view.field)
+        gap = distance - contact_offset(view.config, view.field)
         # a field player's push must not carry it into its own goal area
         px, py = robot.x + UNSTICK_PROBE_M * dx / d, robot.y + UNSTICK_PROBE_M * dy / d
         into_area = px < layout.inside_x and abs(py) < layout.inside_y
@@ -695,20 +696,16 @@ def _ball_between(view: TeamView, robot: RobotView, dx: float, dy: float, d: flo
     apart): a strike through the ball (a penalty kick at a keeper come out), not a shove."""
     bx, by = view.ball.x - robot.x, view.ball.y - robot.y
     b = math.hypot(bx, by)
-    carried = b < actions.contact_offset(view.config, view.field) + BALL_CARRIED_M
+    carried = b < contact_offset(view.config, view.field) + BALL_CARRIED_M
     return carried and b < d and bx * dx + by * dy > BALL_BETWEEN_COS * b * d
 
 
 def _facing_a_wall(view: TeamView, robot: RobotView) -> bool:
-    """Whether ``robot`` may have a corner on a wall and faces into it (the pilot's test for a
-    pose): pushing on the wheels it can neither go on nor turn (seen: a push held for 10 s
-    against the side wall beside a ball pinned there, a free ball); a strike backs off first."""
-    reach = view.config.robot.size_m / math.sqrt(2.0)
-    field = view.field
-    if field.clear_of_walls(robot.x, robot.y, reach + WALL_STEP_M):
-        return False
-    dx, dy = WALL_STEP_M * math.cos(robot.theta), WALL_STEP_M * math.sin(robot.theta)
-    return not field.clear_of_walls(robot.x + dx, robot.y + dy, reach)
+    """Whether ``robot`` may have a corner on a wall and faces into it
+    (:func:`~mirosot_sim.strike.approach.facing_a_wall`, the pilot's test for a pose): pushing
+    on the wheels it can neither go on nor turn; a strike backs off first."""
+    reach = view.config.robot.size_m * math.sqrt(2.0) / 2.0
+    return facing_a_wall(view.field, robot.x, robot.y, robot.theta, reach)
 
 
 def _ram(
@@ -746,7 +743,7 @@ def _lined_up_aim(
     as near ``aim`` as that allows, or None.
 
     A robot close behind the ball and facing it strikes without going round it when the shot
-    leaves within the strike's line tolerance (``actions.LINE_SLOPE``) of the robot-ball line:
+    leaves within the strike's line tolerance (``LINE_SLOPE``) of the robot-ball line:
     under pressure (a penalty kick, three opponents closing in) that beats lining up for the
     best corner, which the opponents use to take the ball."""
     bx, by = ball
@@ -755,9 +752,9 @@ def _lined_up_aim(
     if dx <= 0.0 or distance > LINED_UP_DISTANCE_M:
         return None
     base = math.atan2(dy, dx)
-    if math.cos(robot.theta - base) < actions.ALIGNED_COS:
+    if math.cos(robot.theta - base) < ALIGNED_COS:
         return None
-    half = LINED_UP_CONE * math.atan(actions.LINE_SLOPE)
+    half = LINED_UP_CONE * math.atan(LINE_SLOPE)
     want = math.atan2(aim[1] - by, aim[0] - bx)
     theta = min(max(want, base - half), base + half)
     goal_x = view.field.half_length

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import math
 
-from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
-from mirosot_sim.strategy.travel import travel_time
+from mirosot_sim.strike import meeting
+from mirosot_sim.strike.model import contact_offset, predict_ball
 
 #: Share of a straight distance that a sampled path's arc length may fall short by (Simpson's
 #: rule on a coarse grid), for the lower bound of :func:`earliest_arrival`.
@@ -67,7 +67,7 @@ class ArrivalSelector:
         assert self.current is not None
         # between evaluations the intercept moves with the ball, at the last time estimate
         self.tau_s = max(0.0, self.tau_s - 1.0 / view.config.physics.camera_rate_hz)
-        return self.current, actions.predict_ball(view, self.tau_s)
+        return self.current, predict_ball(view.ball, self.tau_s, view.config, view.field)
 
 
 def earliest_arrival(view: TeamView, robot: RobotView) -> float:
@@ -78,7 +78,7 @@ def earliest_arrival(view: TeamView, robot: RobotView) -> float:
     ball, cfg, f = view.ball, view.config, view.field
     speed = ball.speed
     decel = cfg.ball.rolling_friction * cfg.physics.gravity_mps2
-    reach = speed * actions.INTERCEPT_HORIZON_S
+    reach = speed * meeting.INTERCEPT_HORIZON_S
     if decel > 0.0:
         reach = min(reach, speed * speed / (2.0 * decel))
     # predict_ball keeps its points a ball radius inside the walls: one estimated beyond that
@@ -89,7 +89,7 @@ def earliest_arrival(view: TeamView, robot: RobotView) -> float:
         max(abs(ball.y) - f.half_width + margin, 0.0),
     )
     gap = math.hypot(ball.x - robot.x, ball.y - robot.y) - reach - outside
-    distance = max(gap - actions.contact_offset(cfg, view.field), 0.0) * (1.0 - ARC_SLACK)
+    distance = max(gap - contact_offset(cfg, view.field), 0.0) * (1.0 - ARC_SLACK)
     vmax, a = cfg.planner.vmax_mps, cfg.planner.at_max_mps2
     v0 = min(max(robot.speed, 0.0), vmax)
     run_up = (vmax * vmax - v0 * v0) / (2.0 * a)  # distance to reach vmax
@@ -101,15 +101,6 @@ def earliest_arrival(view: TeamView, robot: RobotView) -> float:
 def intercept(
     view: TeamView, robot: RobotView, tau_guess: float = 0.0
 ) -> tuple[float, tuple[float, float]]:
-    """Time (s) for ``robot`` to meet the moving ball, and where: fixed-point iterations of
-    tau = travel_time(robot, ball(tau)), started from ``tau_guess`` (the last answer)."""
-    tau = tau_guess
-    goal = (view.field.half_length, 0.0)
-    d = actions.contact_offset(view.config, view.field)
-    iterations = 1 if tau_guess > 0.0 else actions.INTERCEPT_ITERATIONS
-    for _ in range(iterations):
-        point = actions.predict_ball(view, min(tau, actions.INTERCEPT_HORIZON_S))
-        theta2 = math.atan2(goal[1] - point[1], goal[0] - point[0])
-        target = (point[0] - d * math.cos(theta2), point[1] - d * math.sin(theta2), theta2)
-        tau = travel_time(robot, target, actions.MIN_HIT_SPEED_MPS * 2, view.config)
-    return tau, point
+    """Time (s) for ``robot`` to meet the ball of ``view``, and where
+    (:func:`mirosot_sim.strike.meeting.intercept`, towards the opponents' goal)."""
+    return meeting.intercept(view.ball, robot, view.config, view.field, tau_guess)

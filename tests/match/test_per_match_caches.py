@@ -11,7 +11,7 @@ import pytest
 
 from mirosot_sim.match.loop import Match
 from mirosot_sim.match.scenario import load_scenario
-from mirosot_sim.strategy import actions
+from mirosot_sim.strike import model
 from mirosot_sim.testing import config_with
 
 KICKOFF = Path(__file__).resolve().parents[2] / "scenarios" / "kickoff_3v3.yaml"
@@ -28,13 +28,13 @@ def test_two_matches_by_turns_work_out_their_hit_constants_once_each(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     built: list[int] = []
-    make = actions._hit_constants
+    make = model.hit_constants
 
     def counted(config):  # type: ignore[no-untyped-def]
         built.append(id(config))
         return make(config)
 
-    monkeypatch.setattr(actions, "_hit_constants", counted)
+    monkeypatch.setattr(model, "hit_constants", counted)
     alone = [m.run().digest for m in _pair()]
     assert len(built) == 2  # once per match, played one after the other
     built.clear()

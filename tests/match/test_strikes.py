@@ -13,8 +13,9 @@ from mirosot_sim.bench import strikes
 from mirosot_sim.config import default_config
 from mirosot_sim.field import Field
 from mirosot_sim.physics import World
-from mirosot_sim.strategy import actions, selection
+from mirosot_sim.strategy import actions
 from mirosot_sim.strategy.base import RobotView, TeamView
+from mirosot_sim.strike import approach, meeting, model
 
 CONFIG = default_config()
 FIELD = Field(CONFIG.field)
@@ -66,7 +67,7 @@ def test_the_collision_model_is_the_physics_head_on() -> None:
         if world.last_touch and world.ball.contacts == 0:
             break
     ball = world.snapshot().ball_velocity
-    assert float(ball[0]) == pytest.approx(actions.ball_speed_after_hit(0.7, CONFIG), rel=0.015)
+    assert float(ball[0]) == pytest.approx(model.ball_speed_after_hit(0.7, CONFIG), rel=0.015)
     assert abs(float(ball[1])) < 1e-3
 
 
@@ -75,18 +76,18 @@ def test_the_strike_for_a_rolling_ball_inverts_the_collision() -> None:
     along the aim at the speed asked, for a ball rolling across, along or against the aim
     (the friction on the face included); for a ball at rest they are the aim and
     ``hit_speed_for``."""
-    assert actions.strike_for(0.3, 1.0, (0.0, 0.0), CONFIG) == (
+    assert model.strike_for(0.3, 1.0, (0.0, 0.0), CONFIG) == (
         0.3,
-        actions.hit_speed_for(1.0, CONFIG),
+        model.hit_speed_for(1.0, CONFIG),
     )
     for u in ((0.0, 0.4), (0.4, 0.0), (-0.3, 0.2), (0.2, -0.5)):
-        normal, vs = actions.strike_for(0.0, 1.2, u, CONFIG)
-        wx, wy = actions.ball_velocity_after_hit(normal, vs, u, CONFIG)
+        normal, vs = model.strike_for(0.0, 1.2, u, CONFIG)
+        wx, wy = model.ball_velocity_after_hit(normal, vs, u, CONFIG)
         assert math.atan2(wy, wx) == pytest.approx(0.0, abs=math.radians(0.5)), u
         assert math.hypot(wx, wy) == pytest.approx(1.2, rel=0.01), u
     # a ball rolling across the aim at 0.4 m/s is struck with the face turned against its
     # roll: by 7.1 degrees (18.4 if the face had no friction to take some of the roll off)
-    turned = math.degrees(actions.strike_for(0.0, 1.2, (0.0, 0.4), CONFIG)[0])
+    turned = math.degrees(model.strike_for(0.0, 1.2, (0.0, 0.4), CONFIG)[0])
     assert turned == pytest.approx(-7.1, abs=0.2)
 
 
@@ -97,29 +98,29 @@ def test_a_rolling_balls_meeting_point_is_timed_with_the_planner_only_now_and_th
     intercept is timed once every RETIME_TICKS ticks (6 times, not 60), and the point stays
     within 3 cm of the one timed afresh each tick (the ball's path is known)."""
     calls = 0
-    timed = selection.intercept
+    timed = meeting.intercept
 
-    def counted(view: TeamView, robot: RobotView, tau: float = 0.0) -> tuple[float, object]:
+    def counted(*args: object) -> tuple[float, tuple[float, float]]:
         nonlocal calls
         calls += 1
-        return timed(view, robot, tau)
+        return timed(*args)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(selection, "intercept", counted)
+    monkeypatch.setattr(meeting, "intercept", counted)
     r = RobotView("home2", -0.5, -0.3, 0.0, 0.0, 0.0, 0.0)
-    striker = actions.Striker()
+    meets = meeting.Meeting()
     position, velocity = np.array([0.2, 0.1]), np.array([-0.4, 0.2])
     decel = CONFIG.ball.rolling_friction * CONFIG.physics.gravity_mps2
     dt = 1.0 / CONFIG.physics.camera_rate_hz
     worst = 0.0
     for tick in range(60):
         view = TeamView(tick * dt, "home", (r,), (), position, velocity, FIELD, CONFIG)
-        point = striker.meeting(view, r, 1.0)
-        fresh = timed(view, r)[1]
+        point = meets.at(view.ball, r, CONFIG, FIELD, 1.0, False)
+        fresh = timed(view.ball, r, CONFIG, FIELD)[1]
         worst = max(worst, math.hypot(point[0] - fresh[0], point[1] - fresh[1]))
         speed = float(np.hypot(*velocity))
         position = position + velocity * dt
         velocity = velocity * max(speed - decel * dt, 0.0) / speed
-    assert calls == 60 // actions.RETIME_TICKS
+    assert calls == 60 // meeting.RETIME_TICKS
     assert worst < 0.03
 
 
@@ -132,17 +133,17 @@ def test_the_planned_approach_is_taken_only_where_the_cubic_clears_the_ball() ->
     along the hit, the paper's cubic to the run-in point stays clear of the ball; from in front
     of it facing the aim (the cubic's line runs through the ball) it does not, nor where the
     cubic would leave the field by the wall."""
-    k = actions._constants(CONFIG, FIELD)
+    k = model.constants(CONFIG, FIELD)
     ball, theta2, vs = (0.0, 0.0), 0.0, 0.7
-    assert actions.plan_clears_ball(_robot(-0.5, 0.0, 0.0), ball, theta2, vs, k, FIELD)
-    assert actions.plan_clears_ball(_robot(-0.2, 0.35, 0.0), ball, theta2, vs, k, FIELD)
-    assert not actions.plan_clears_ball(_robot(0.3, 0.0, 0.0), ball, theta2, vs, k, FIELD)
-    assert not actions.plan_clears_ball(_robot(0.25, 0.02, math.pi), ball, theta2, vs, k, FIELD)
+    assert approach.plan_clears_ball(_robot(-0.5, 0.0, 0.0), ball, theta2, vs, k, FIELD)
+    assert approach.plan_clears_ball(_robot(-0.2, 0.35, 0.0), ball, theta2, vs, k, FIELD)
+    assert not approach.plan_clears_ball(_robot(0.3, 0.0, 0.0), ball, theta2, vs, k, FIELD)
+    assert not approach.plan_clears_ball(_robot(0.25, 0.02, math.pi), ball, theta2, vs, k, FIELD)
     # by the wall, a robot facing into it: the cubic swings out of the field
     hw = FIELD.half_width
     near, facing_wall = (0.0, -hw + 0.25), _robot(-0.45, -hw + 0.08, -math.pi / 2, 0.5)
-    assert actions.plan_clears_ball(facing_wall, near, 0.3, vs, k)  # no field: the ball only
-    assert not actions.plan_clears_ball(facing_wall, near, 0.3, vs, k, FIELD)
+    assert approach.plan_clears_ball(facing_wall, near, 0.3, vs, k)  # no field: the ball only
+    assert not approach.plan_clears_ball(facing_wall, near, 0.3, vs, k, FIELD)
 
 
 def test_a_robot_that_can_plan_onto_the_line_strikes_without_going_round_the_ball() -> None:

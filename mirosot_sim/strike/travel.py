@@ -1,5 +1,5 @@
-"""Travel-time estimates for the decision layer: how long a robot needs to reach a target pose
-at a hit speed along the paper's plan (seconds). Used to choose who goes to the ball.
+"""Travel-time estimates: how long a robot needs to reach a target pose at a hit speed along the
+paper's plan (seconds). Used to choose who goes to the ball and to time a strike's meeting.
 
 The estimate is the planner's own: the Fig. 5 polygon (d1, d2) and the maximum allowable
 velocity profile (Eqs. 13, 14, 19) timed by Eq. (12), on a coarse uniform grid of u (ranking two
@@ -22,7 +22,7 @@ from mirosot_sim.config import Config
 from mirosot_sim.planning import Limits, cubic_control_points, paper_sides
 from mirosot_sim.planning.bezier import arc_and_curvature, basis_matrices, sample_grid
 from mirosot_sim.planning.velocity import max_allowable_squares, pass_tables
-from mirosot_sim.strategy.base import RobotView
+from mirosot_sim.strike.model import Mover
 
 #: Samples along u for a travel-time estimate.
 ESTIMATE_SAMPLES = 24
@@ -35,7 +35,7 @@ _GRID = sample_grid(UNIFORM_U, 3)
 
 
 def travel_time(
-    robot: RobotView, target: tuple[float, float, float], vs: float, config: Config
+    robot: Mover, target: tuple[float, float, float], vs: float, config: Config
 ) -> float:
     """Seconds for ``robot`` to reach ``target`` (x, y, theta2) at ``vs`` along a `paper` plan."""
     limits = Limits.from_config(config.planner)
