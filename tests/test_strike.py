@@ -13,8 +13,10 @@ import pytest
 
 from mirosot_sim.config import default_config
 from mirosot_sim.field import Field
-from mirosot_sim.match.pilot import Motion, PoseExecutor
+from mirosot_sim.match.pilot import Motion, Pilot, PilotStats, PoseExecutor, RobotScene
+from mirosot_sim.planning import AvoidedPlan
 from mirosot_sim.strategy.base import RobotView, TeamView
+from mirosot_sim.strategy.commands import PlanTo
 from mirosot_sim.strategy.default import _facing_a_wall
 from mirosot_sim.strike import Contact, Detour, Phase, RunIn, Strike, facing_a_wall
 from mirosot_sim.strike.approach import RUN_IN_M
@@ -129,3 +131,19 @@ def test_a_robot_along_a_wall_it_touches_does_not_push_but_has_nothing_to_back_o
         assert facing_a_wall(FIELD, 0.3, y, theta, reach)
         assert not facing_a_wall(FIELD, 0.3, y, theta, reach, backs_off=True)
     assert facing_a_wall(FIELD, 0.3, y, -math.pi / 2, reach, backs_off=True)  # into it
+
+
+def test_a_strikes_plan_onto_the_line_keeps_the_strikes_plan_method() -> None:
+    """``PlanTo.strike`` with a ``method``: the pilot's plan to the run-in point is of that
+    shape (``RunIn``'s ``PLAN`` phase), not the config's."""
+    for method in (None, "fast"):
+        pilot = Pilot("home1", CONFIG, PilotStats(), FIELD)
+        scene = RobotScene([[-0.4, 0.1, 0.0]], [[0.0, 0.0, 0.0]], 0.05)
+        pilot.set_command(PlanTo(0.0, 0.0, 0.0, 0.8, strike=True, method=method))
+        pilot.drive(0.0, [-0.4, 0.1, 0.0], [0.0, 0.0, 0.0], scene, 0)
+        assert pilot.strike.run_in.phase is Phase.PLAN
+        plan = pilot.plan
+        assert plan is not None
+        plan = plan.plan if isinstance(plan, AvoidedPlan) else plan
+        assert plan.method == (method or CONFIG.planner.method)
+        assert plan.samples.points[-1] == pytest.approx((-RUN_IN_M, 0.0))

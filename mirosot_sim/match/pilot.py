@@ -526,7 +526,7 @@ class StrikeExecutor:
             return follower.drive(tick, t_s, pose, velocity, replace(cmd, strike=False), scene, row)
         if phase is Phase.PLAN:
             x, y = run_in.target
-            to = PlanTo(x, y, cmd.theta, cmd.speed_mps)
+            to = PlanTo(x, y, cmd.theta, cmd.speed_mps, method=cmd.method)
             return follower.drive(tick, t_s, pose, velocity, to, scene, row)
         follower.ref = None
         motion = self.motion
