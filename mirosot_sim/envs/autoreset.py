@@ -58,7 +58,7 @@ def split_infos(infos: Mapping[str, Any], num_envs: int) -> list[dict[str, Any]]
             continue  # the mask of key[1:]
         mask = infos.get(f"_{key}")
         if isinstance(value, Mapping):
-            rows: Sequence[Any] | None = split_infos(value, num_envs)
+            rows: Any = split_infos(value, num_envs)
         elif isinstance(value, np.ndarray) and value.shape[:1] == (num_envs,):
             rows = value
         else:
@@ -117,7 +117,7 @@ def reset_all(
     n = venv.num_envs
     if len(seeds) != n or len(options) != n:
         raise ValueError(f"{n} envs need {n} seeds and {n} options")
-    seed: list[int | None] | None = None
+    seed: Any = None  # a list: Gymnasium's vector envs take one seed per env
     if any(s is not None for s in seeds):
         seed = [None if s is None else int(s) for s in seeds]
     first = dict(options[0])
@@ -167,7 +167,8 @@ def step_and_restart(venv: gym.vector.VectorEnv[Any, Any, Any], actions: Any) ->
             final_obs[i], rows[i] = rows[i], copy.deepcopy(fresh[i])
             reset_infos[i] = new_split[i]
         space = venv.single_observation_space
-        obs = concatenate(space, rows, create_empty_array(space, n))
+        buffer: Any = create_empty_array(space, n)
+        obs = concatenate(space, rows, buffer)
     return RestartedStep(
         obs, np.asarray(rewards), terminated, truncated, step_infos, final_obs, reset_infos
     )

@@ -61,7 +61,8 @@ class SB3VecEnv(VecEnv):  # type: ignore[misc]  # VecEnv is untyped here (mypy s
         self.venv = venv
         self._actions: Any = None
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
-        self.metadata = {**venv.metadata, **self.metadata}
+        own: dict[str, Any] = self.__dict__["metadata"]  # SB3's render modes
+        self.metadata = {**venv.metadata, **own}  # and the vector env's render_fps
 
     # --- stepping ---------------------------------------------------------------------------
     def reset(self) -> Any:
@@ -101,7 +102,7 @@ class SB3VecEnv(VecEnv):  # type: ignore[misc]  # VecEnv is untyped here (mypy s
             return [None] * self.num_envs
         frames = self.venv.render()
         if not isinstance(frames, np.ndarray):
-            return list(frames or [None] * self.num_envs)
+            return [None] * self.num_envs if frames is None else [np.asarray(f) for f in frames]
         call = getattr(self.venv, "call", None)  # the vector env tiles its own frames
         if not callable(call):
             raise NotImplementedError("this vector env renders one tiled frame: use render()")
@@ -177,8 +178,7 @@ class SB3VecEnv(VecEnv):  # type: ignore[misc]  # VecEnv is untyped here (mypy s
         envs = self._sub_envs()
         if envs is not None:
             return [
-                envs[i].get_wrapper_attr(method_name)(*method_args, **method_kwargs)
-                for i in chosen
+                envs[i].get_wrapper_attr(method_name)(*method_args, **method_kwargs) for i in chosen
             ]
         if not self._every(indices):
             raise ValueError(
