@@ -7,8 +7,10 @@ centre line; the ball lies in the opponents' half, off the goal's axis. The agen
 every 5 camera ticks (12 decisions a second) and observes the vision estimate (noise, latency,
 dropouts: different for every seed) in its own frame. An episode ends at a goal or after 4
 simulated seconds (48 decisions).
-Reward: 1 for a goal, + ``ball_progress`` (metres the ball came closer to the goal it attacks)
-+ 0.5 x ``ball_approach`` (metres the robot came closer to the ball).
+Reward: 5 for a goal, + ``ball_progress`` (metres the ball came closer to the goal it attacks)
++ 0.5 x ``ball_approach`` (metres the robot came closer to the ball). Going straight at the ball
+would push it into the side wall: the robot has to come round behind it, which the goal's
+weight (against the shaping's 0.4 m or so in all) makes worth learning.
 
 Needs ``pip install 'mirosot-sim[rl,sb3]'`` (stable-baselines3 and torch). Run from the
 repository's top directory::
@@ -31,7 +33,6 @@ import time
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 import mirosot_sim.envs  # noqa: F401  (registers MiroSot-v0)
 from mirosot_sim.config import parse_yaml
@@ -50,7 +51,7 @@ ENV_KWARGS: dict[str, Any] = {
     "action": "velocity",
     "frame_skip": 5,
     "max_episode_s": 4.0,
-    "reward": {"goal": 1.0, "ball_progress": 1.0, "ball_approach": 0.5},
+    "reward": {"goal": 5.0, "ball_progress": 1.0, "ball_approach": 0.5},
 }
 
 PPO_KWARGS: dict[str, Any] = {
@@ -120,7 +121,7 @@ def evaluate(model: Any, episodes: int) -> tuple[int, float]:
     return goals, seconds / episodes
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> dict[str, Any]:
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
@@ -131,12 +132,12 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--vectorization", choices=VECTORIZATIONS, default="vector_entry_point")
     p.add_argument("--num-envs", type=int, default=8, help="matches stepped together (8)")
-    p.add_argument("--steps", type=int, default=150_000, help="env steps of training (150000)")
+    p.add_argument("--steps", type=int, default=300_000, help="env steps of training (300000)")
     p.add_argument("--minutes", type=float, default=9.0, help="wall-time cap of training (9)")
     p.add_argument("--episodes", type=int, default=20, help="evaluation episodes (20)")
     p.add_argument("--seed", type=int, default=0, help="training seed (0)")
     p.add_argument("--save", default=None, help="save the policy to this .zip")
-    args = p.parse_args()
+    args = p.parse_args(argv)
 
     torch.set_num_threads(1)  # one core: the env and the small networks share it
     venv, mode = make_vector_env(args.vectorization, args.num_envs)
@@ -156,25 +157,22 @@ def main() -> None:
     goals, mean_s = evaluate(model, args.episodes)
     if args.save:
         model.save(args.save)
-    print(
-        json.dumps(
-            {
-                "task": "shoot_drill",
-                "algorithm": "PPO",
-                "vectorization": mode,
-                "num_envs": args.num_envs,
-                "train_steps": int(model.num_timesteps),
-                "train_wall_s": round(train_s, 1),
-                "train_steps_per_s": round(model.num_timesteps / train_s, 1),
-                "eval_episodes": args.episodes,
-                "eval_goals": goals,
-                "eval_mean_episode_s": round(mean_s, 3),
-                "seed": args.seed,
-            }
-        )
-    )
+    out = {
+        "task": "shoot_drill",
+        "algorithm": "PPO",
+        "vectorization": mode,
+        "num_envs": args.num_envs,
+        "train_steps": int(model.num_timesteps),
+        "train_wall_s": round(train_s, 1),
+        "train_steps_per_s": round(model.num_timesteps / train_s, 1),
+        "eval_episodes": args.episodes,
+        "eval_goals": goals,
+        "eval_mean_episode_s": round(mean_s, 3),
+        "seed": args.seed,
+    }
+    print(json.dumps(out))
+    return out
 
 
 if __name__ == "__main__":
-    np.set_printoptions(precision=3)
     main()

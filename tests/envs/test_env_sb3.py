@@ -190,3 +190,23 @@ def test_ppo_learns_a_few_hundred_steps_through_it(mirror: Any) -> None:
     mean, _ = evaluate_policy(model, env, n_eval_episodes=2, warn=False)
     assert np.isfinite(mean)
     env.close()
+
+
+def test_the_training_example_runs_and_reports(capsys: pytest.CaptureFixture[str]) -> None:
+    import importlib.util
+    import json
+    from pathlib import Path
+
+    path = Path(__file__).parents[2] / "examples" / "train_sb3_shoot.py"
+    spec = importlib.util.spec_from_file_location("train_sb3_shoot", path)
+    assert spec is not None and spec.loader is not None
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    out = example.main(["--num-envs", "2", "--steps", "256", "--episodes", "2"])
+    err = capsys.readouterr()
+    assert json.loads(err.out.strip().splitlines()[-1]) == out
+    assert out["vectorization"] in ("vector_entry_point", "sync")  # sync until it is registered
+    if out["vectorization"] == "sync":
+        assert "training on --vectorization sync instead" in err.err
+    assert out["train_steps"] >= 256 and out["eval_episodes"] == 2  # whole rollouts
+    assert 0 <= out["eval_goals"] <= 2 and 0.0 < out["eval_mean_episode_s"] <= 4.0
