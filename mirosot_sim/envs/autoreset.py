@@ -132,43 +132,37 @@ def reset_all(
 
 def step_and_restart(venv: gym.vector.VectorEnv[Any, Any, Any], actions: Any) -> RestartedStep:
     """Step every env of ``venv`` with ``actions`` and restart the envs whose episode ended."""
-    mode = autoreset_mode(venv)
     obs, rewards, terminated, truncated, infos = venv.step(actions)
     n = venv.num_envs
     terminated = np.asarray(terminated, dtype=np.bool_)
     truncated = np.asarray(truncated, dtype=np.bool_)
     ended = terminated | truncated
-    step_infos = split_infos(infos, n)
-    final_obs: list[Any] = [None] * n
-    reset_infos: list[dict[str, Any] | None] = [None] * n
-    if not ended.any():
-        return RestartedStep(
-            copied(obs), np.asarray(rewards), terminated, truncated, step_infos, final_obs,
-            reset_infos,
-        )  # fmt: skip
-    if mode == AutoresetMode.SAME_STEP:
+    out = RestartedStep(
+        None, np.array(rewards), terminated, truncated, split_infos(infos, n), [None] * n,
+        [None] * n,
+    )  # fmt: skip
+    if not ended.any() or autoreset_mode(venv) == AutoresetMode.SAME_STEP:
+        out.obs = copied(obs)
         for i in np.flatnonzero(ended).tolist():
-            info = step_infos[i]
+            info = out.infos[i]
             if "final_obs" not in info:
                 raise ValueError(
                     f"env {i} of the vector env ended an episode without info['final_obs'] "
                     "(its metadata says autoreset_mode SAME_STEP)"
                 )
-            final_obs[i] = info.pop("final_obs")
-            step_infos[i] = dict(info.pop("final_info", {}))
-            reset_infos[i] = info  # what is left: the new episode's reset info
-        obs = copied(obs)
-    else:  # NEXT_STEP or DISABLED: restart the ended envs now
-        rows = [copy.deepcopy(r) for r in iterate(venv.observation_space, obs)]
-        new_obs, new_infos = venv.reset(options={"reset_mask": ended.copy()})
-        fresh = list(iterate(venv.observation_space, new_obs))
-        new_split = split_infos(new_infos, n)
-        for i in np.flatnonzero(ended).tolist():
-            final_obs[i], rows[i] = rows[i], copy.deepcopy(fresh[i])
-            reset_infos[i] = new_split[i]
-        space = venv.single_observation_space
-        buffer: Any = create_empty_array(space, n)
-        obs = concatenate(space, rows, buffer)
-    return RestartedStep(
-        obs, np.asarray(rewards), terminated, truncated, step_infos, final_obs, reset_infos
-    )
+            out.final_obs[i] = info.pop("final_obs")
+            out.infos[i] = dict(info.pop("final_info", {}))
+            out.reset_infos[i] = info  # what is left: the new episode's reset info
+        return out
+    # NEXT_STEP or DISABLED: restart the ended envs now
+    rows = [copy.deepcopy(r) for r in iterate(venv.observation_space, obs)]
+    new_obs, new_infos = venv.reset(options={"reset_mask": ended.copy()})
+    fresh = list(iterate(venv.observation_space, new_obs))
+    new_split = split_infos(new_infos, n)
+    for i in np.flatnonzero(ended).tolist():
+        out.final_obs[i], rows[i] = rows[i], copy.deepcopy(fresh[i])
+        out.reset_infos[i] = new_split[i]
+    space = venv.single_observation_space
+    buffer: Any = create_empty_array(space, n)
+    out.obs = concatenate(space, rows, buffer)
+    return out

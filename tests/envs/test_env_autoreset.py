@@ -106,15 +106,22 @@ def check_against_reference(
     return ended[0], ended[1]
 
 
-@pytest.mark.parametrize("mode", MODES, ids=lambda m: m.name)
-def test_episodes_ending_at_different_steps_equal_single_envs(mode: AutoresetMode) -> None:
+@pytest.mark.parametrize(
+    ("vectorization", "mode"),
+    [("sync", m) for m in MODES] + [("async", AutoresetMode.NEXT_STEP)],
+    ids=lambda v: v if isinstance(v, str) else v.name,
+)
+def test_episodes_ending_at_different_steps_equal_single_envs(
+    vectorization: str, mode: AutoresetMode
+) -> None:
     rng = np.random.default_rng(0)
     actions = [rng.integers(0, 2, size=3) for _ in range(120)]
     seeds = [11, 12, 13]
     ref = reference(lambda: gym.make("CartPole-v1"), seeds, actions)
     venv = gym.make_vec(
-        "CartPole-v1", num_envs=3, vectorization_mode="sync", vector_kwargs={"autoreset_mode": mode}
-    )
+        "CartPole-v1", num_envs=3, vectorization_mode=vectorization,
+        vector_kwargs={"autoreset_mode": mode},
+    )  # fmt: skip
     assert sum(check_against_reference(venv, seeds, actions, ref)) >= 6
     venv.close()
 
