@@ -16,9 +16,20 @@ BLOCKS = re.findall(r"```python\n(.*?)```", DOC.read_text(encoding="utf-8"), re.
 def test_the_documented_code_runs(k: int, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(DOC.parents[1])  # the paths in the doc are from the repository's root
     namespace: dict[str, object] = {}
-    exec(compile(BLOCKS[k], f"{DOC}:block{k}", "exec"), namespace)
+    code = compile(BLOCKS[k], f"{DOC}:block{k}", "exec")
+    if "stable_baselines3" in BLOCKS[k]:  # the sb3 extra
+        pytest.importorskip("stable_baselines3")
+        torch = pytest.importorskip("torch")
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)  # on a shared machine more threads only compete
+        try:
+            exec(code, namespace)
+        finally:
+            torch.set_num_threads(threads)
+    else:
+        exec(code, namespace)
     assert namespace.get("obs") is not None
 
 
 def test_there_are_examples() -> None:
-    assert len(BLOCKS) == 2 and os.path.exists(DOC)
+    assert len(BLOCKS) == 3 and os.path.exists(DOC)

@@ -179,11 +179,15 @@ def test_ppo_learns_a_few_hundred_steps_through_it(mirror: Any) -> None:
     from stable_baselines3 import PPO
     from stable_baselines3.common.evaluation import evaluate_policy
 
-    torch.set_num_threads(1)
     venv = sync(2, scenario=mirror, action="velocity", frame_skip=5, max_episode_s=0.5)
     env = VecMonitor(SB3VecEnv(venv))
     model = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=2, seed=0, device="cpu")
-    model.learn(256)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # on a shared machine more threads only compete
+    try:
+        model.learn(256)
+    finally:
+        torch.set_num_threads(threads)
     assert model.num_timesteps == 256
     assert len(model.ep_info_buffer) == 2 * (128 // 6)  # 128 steps an env, 6 an episode
     assert all(ep["l"] == 6 for ep in model.ep_info_buffer)
@@ -202,7 +206,12 @@ def test_the_training_example_runs_and_reports(capsys: pytest.CaptureFixture[str
     assert spec is not None and spec.loader is not None
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
-    out = example.main(["--num-envs", "2", "--steps", "256", "--episodes", "2"])
+    torch = pytest.importorskip("torch")
+    threads = torch.get_num_threads()
+    try:
+        out = example.main(["--num-envs", "2", "--steps", "256", "--episodes", "2"])
+    finally:
+        torch.set_num_threads(threads)  # the example takes one
     err = capsys.readouterr()
     assert json.loads(err.out.strip().splitlines()[-1]) == out
     assert out["vectorization"] in ("vector_entry_point", "sync")  # sync until it is registered
