@@ -1,5 +1,5 @@
 """Train one MiroSot robot with Stable-Baselines3 PPO to shoot the ball into the goal, on the
-vector env, within ten minutes on a laptop-class core; then count its goals in 20 episodes.
+vector env, in under ten minutes on one core; then count its goals in 20 episodes.
 
 The task (``DRILL`` below): one home robot and the ball, no opponents. The robot starts near the
 centre line; the ball lies in the opponents' half, off the goal's axis. The agent acts at the
