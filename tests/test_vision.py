@@ -13,6 +13,7 @@ from mirosot_sim.geometry import mirrored_robot
 from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.teams import robot_ids
 from mirosot_sim.vision import Camera, Detections, Estimate, Estimator, wrap_angles
+from mirosot_sim.vision.batch import EstimatorBatch
 from mirosot_sim.vision.estimate import mirrored_ball
 
 ROBOT_IDS = robot_ids(3)
@@ -347,10 +348,11 @@ def test_fast_path_equals_general_path() -> None:
     """Dropouts, a kick, teleports and resets: bit-identical estimates with the fast path off."""
     config = vision(latency_frames=2, dropout_probability=0.2)
     camera = Camera(config, np.random.default_rng(4))
-    fast, general = Estimator(config, DT), Estimator(config, DT)
-    general._correct_tracked = lambda *_: False  # type: ignore[method-assign]
+    fast_bank, general_bank = (EstimatorBatch(config, DT, ROBOT_IDS, 1) for _ in range(2))
+    general_bank._fast_path = False
+    fast, general = fast_bank.renew(0), general_bank.renew(0)
     taken = 0
-    original = fast._correct_tracked
+    original = fast_bank._correct_tracked
 
     def counting(*args: object) -> bool:
         nonlocal taken
@@ -358,7 +360,7 @@ def test_fast_path_equals_general_path() -> None:
         taken += done
         return done
 
-    fast._correct_tracked = counting  # type: ignore[method-assign, assignment]
+    fast_bank._correct_tracked = counting  # type: ignore[method-assign, assignment]
     for k in range(400):
         truth = snapshot(k * DT)
         if k >= 200:  # the ball kicked to 3 m/s, home2 placed 20 cm away at k = 300

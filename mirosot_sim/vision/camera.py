@@ -21,9 +21,11 @@ whatever is dropped, so a run is a pure function of the seed. ``enabled=False`` 
 gives a perfect, immediate measurement that also carries the true velocities (a real camera cannot
 measure those; it is what makes a disabled vision equal to the truth).
 
-Cost: ``observe`` runs at every tick on a handful of objects, so it is written for few numpy calls:
-the normals are scaled in place into the frame's one buffer (the robot poses and the ball position
-are read-only views of it), and the NaN masking only runs when something was dropped.
+Cost: ``observe`` runs at every tick on a handful of objects, so it is written for few numpy calls,
+and a camera is one slot of a :class:`~mirosot_sim.vision.batch.CameraBatch` that makes those calls
+once for many matches: the normals are scaled in place into the frames' one buffer (the robot poses
+and the ball position are read-only views of it), and the NaN masking only runs when something
+was dropped.
 
 Call :meth:`Camera.observe` exactly once per camera tick, after the physics substeps.
 """
@@ -31,9 +33,8 @@ Call :meth:`Camera.observe` exactly once per camera tick, after the physics subs
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -41,6 +42,9 @@ import numpy.typing as npt
 from mirosot_sim.config.schema import VisionConfig
 from mirosot_sim.physics.snapshot import FloatArray, Snapshot
 from mirosot_sim.records import record_maker
+
+if TYPE_CHECKING:
+    from mirosot_sim.vision.batch import CameraBatch
 
 BoolArray = npt.NDArray[np.bool_]
 
@@ -110,85 +114,62 @@ class Detections:
         return self.t_s - self.exposure_t_s
 
 
-#: An exposed frame waiting in the latency buffer: exposure time, robot poses, robot seen flags,
-#: ball position, ball seen (read-only arrays).
-_Frame = tuple[float, FloatArray, BoolArray, FloatArray, bool]
-
 #: Detections(...) without its frozen __init__ (the camera's values need no checks).
-_new_detections = record_maker(Detections)
+new_detections = record_maker(Detections)
+
+
+def perfect_detections(snapshot: Snapshot) -> Detections:
+    """The frame of a disabled vision: the truth, delivered at once, with the true velocities."""
+    n = len(snapshot.robot_ids)
+    return Detections(
+        t_s=snapshot.t_s,
+        exposure_t_s=snapshot.t_s,
+        robot_ids=snapshot.robot_ids,
+        robot_pose=frozen(snapshot.robot_pose.copy()),
+        robot_seen=frozen(np.ones(n, dtype=bool)),
+        ball_position=frozen(snapshot.ball_position.copy()),
+        ball_seen=True,
+        robot_velocity=frozen(snapshot.robot_velocity.copy()),
+        ball_velocity=frozen(snapshot.ball_velocity.copy()),
+    )
 
 
 class Camera:
-    """Noise, dropouts and latency between the truth and the teams' software (see module doc)."""
+    """Noise, dropouts and latency between the truth and the teams' software (see module doc).
+
+    One slot of a :class:`~mirosot_sim.vision.batch.CameraBatch`: built alone, a batch of one;
+    ``CameraBatch.renew`` gives the camera of a slot of a larger batch.
+    """
+
+    __slots__ = ("_batch", "_slot")
 
     def __init__(self, config: VisionConfig, rng: np.random.Generator) -> None:
-        self._config = config
-        self._rng = rng
-        self._buffer: deque[_Frame] = deque(maxlen=config.latency_frames + 1)
-        self._noise_scale = np.empty(0)  # per draw: x, y, heading of each robot, then ball x, y
-        self._dropout_probability = np.array(config.dropout_probability)  # 0-d: a faster ufunc
+        from mirosot_sim.vision.batch import CameraBatch
+
+        batch = CameraBatch(config, 1)
+        batch.renew(0, rng)
+        self._batch, self._slot = batch, 0
+
+    @classmethod
+    def of_slot(cls, batch: CameraBatch, slot: int) -> Camera:
+        """The camera of ``batch``'s slot ``slot`` (what ``CameraBatch.renew`` returns)."""
+        camera = cls.__new__(cls)
+        camera._batch, camera._slot = batch, slot
+        return camera
 
     @property
     def config(self) -> VisionConfig:
-        return self._config
+        return self._batch.config
 
     def observe(self, snapshot: Snapshot) -> Detections:
-        """Expose a frame of ``snapshot`` and deliver the one that is due now."""
-        if not self._config.enabled:
-            return self._perfect(snapshot)
-        n = len(snapshot.robot_ids)
-        measured = self._rng.standard_normal(3 * n + 2)  # becomes the frame: poses row by row, ball
-        uniform = self._rng.random(n + 1)
-        if self._noise_scale.shape[0] != 3 * n + 2:
-            self._noise_scale = self._noise_scale_for(n)
-        measured *= self._noise_scale
-        pose = measured[: 3 * n].reshape(n, 3)
-        ball = measured[3 * n :]
-        pose += snapshot.robot_pose
-        ball += snapshot.ball_position
-        heading = measured[2 : 3 * n : 3]
-        wrap_angles(heading, out=heading)
-        seen = uniform >= self._dropout_probability
-        ball_seen = True
-        if np.count_nonzero(seen) <= n:  # something was dropped
-            pose[~seen[:n]] = np.nan
-            if not seen[n]:
-                ball[:] = np.nan
-                ball_seen = False
-        # the frame: read-only views of the one buffer (nothing else holds it)
-        pose.setflags(write=False)
-        ball.setflags(write=False)
-        seen.setflags(write=False)
-        self._buffer.append((snapshot.t_s, pose, seen[:n], ball, ball_seen))
-        exposure_t_s, due_pose, due_seen, due_ball, due_ball_seen = self._buffer[0]
-        return _new_detections(  # latency_frames ticks old once the buffer is full, else the first
-            snapshot.t_s,
-            exposure_t_s,
-            snapshot.robot_ids,
-            due_pose,
-            due_seen,
-            due_ball,
-            due_ball_seen,
-            None,
-            None,
-        )
-
-    def _noise_scale_for(self, n: int) -> FloatArray:
-        """Standard deviations of the ``3 n + 2`` normal draws (m, m, rad per robot; m, m)."""
-        position, heading = self._config.position_noise_m, self._config.heading_noise_rad
-        return np.append(np.tile([position, position, heading], n), [position, position])
-
-    @staticmethod
-    def _perfect(snapshot: Snapshot) -> Detections:
-        n = len(snapshot.robot_ids)
-        return Detections(
-            t_s=snapshot.t_s,
-            exposure_t_s=snapshot.t_s,
-            robot_ids=snapshot.robot_ids,
-            robot_pose=frozen(snapshot.robot_pose.copy()),
-            robot_seen=frozen(np.ones(n, dtype=bool)),
-            ball_position=frozen(snapshot.ball_position.copy()),
-            ball_seen=True,
-            robot_velocity=frozen(snapshot.robot_velocity.copy()),
-            ball_velocity=frozen(snapshot.ball_velocity.copy()),
-        )
+        """Expose a frame of ``snapshot`` and deliver the one that is due now (this slot alone
+        when the batch has others)."""
+        batch = self._batch
+        if batch.size == 1:
+            detections = batch.observe((snapshot,))[0]
+        else:
+            snapshots: list[Snapshot | None] = [None] * batch.size
+            snapshots[self._slot] = snapshot
+            detections = batch.observe(snapshots)[self._slot]
+        assert detections is not None
+        return detections
