@@ -230,6 +230,23 @@ class CameraBatch:
 _new_estimate = record_maker(Estimate)
 
 
+class _Measured:
+    """The frames of the slots a correction works on: ``values`` (k, channels) in the filter's
+    channel order, or (one slot's detections) its robot poses (N, 3) and ball position (2,);
+    ``seen`` per object (k, objects), None when every object was seen."""
+
+    __slots__ = ("ball", "pose", "seen", "values")
+
+    def __init__(
+        self,
+        values: FloatArray | None,
+        pose: FloatArray | None,
+        ball: FloatArray | None,
+        seen: BoolArray | None,
+    ) -> None:
+        self.values, self.pose, self.ball, self.seen = values, pose, ball, seen
+
+
 class _Bank:
     """Views of a filter buffer (9, k, channels) and its per-object flags (k, objects): the
     slots a correction works on (the whole batch in place, or a gathered subset)."""
@@ -240,7 +257,9 @@ class _Bank:
         "filter",
         "increments",
         "innovation",
+        "innovation_ball",
         "innovation_heading",
+        "innovation_pose",
         "moments",
         "p00",
         "p00_step",
@@ -252,7 +271,9 @@ class _Bank:
         "tracked",
         "unseen",
         "value",
+        "value_ball",
         "value_heading",
+        "value_pose",
     )
 
     def __init__(self, filter_: FloatArray, tracked: BoolArray, unseen: np.ndarray) -> None:
@@ -273,8 +294,14 @@ class _Bank:
         self.q_terms = filter_[7:9]  # += [q dt^2/2, q dt^3/3]
         self.moments = filter_[0:3]  # value, p01, p00
         self.innovation = np.empty(filter_.shape[1:])  # z - value, in place (the fast path)
+        k, c = self.value.shape
+        n = (c - 2) // 3
         self.innovation_heading = self.innovation[:, HEADINGS]
+        self.innovation_pose = self.innovation[:, : 3 * n].reshape(k, n, 3)
+        self.innovation_ball = self.innovation[:, 3 * n :]
         self.value_heading = self.value[:, HEADINGS]
+        self.value_pose = self.value[:, : 3 * n].reshape(k, n, 3)
+        self.value_ball = self.value[:, 3 * n :]
 
 
 class EstimatorBatch:
@@ -448,16 +475,16 @@ class EstimatorBatch:
             if whole
             else _Bank(self._filter[:, rows], self._tracked[rows], self._unseen[rows])
         )
-        z, seen = self._measurements(rows, dets)
+        frames = self._measurements(rows, dets)
         if max(dts) > 0.0:
             # A slot at its first frame (dt 0) has its fresh state: predicting it by 0 adds
             # zeros to zeros and positive variances, which leaves every bit as it is.
             self._predict(bank, dts)
         all_tracked = self._all_tracked
         fast = self._fast_path and all(all_tracked[b] for b in rows)
-        general = not (fast and self._correct_tracked(bank, rows, z, seen))
+        general = not (fast and self._correct_tracked(bank, rows, frames))
         if general:
-            self._correct_general(bank, rows, z, seen, dts)
+            self._correct_general(bank, rows, frames, dts)
         if not whole:
             self._filter[:, rows] = bank.filter
             self._tracked[rows] = bank.tracked
@@ -466,11 +493,10 @@ class EstimatorBatch:
             for b in rows:
                 self._note_tracked(b)
 
-    def _measurements(
-        self, rows: list[int], dets: Sequence[Detections]
-    ) -> tuple[FloatArray, BoolArray]:
-        """The frames' values (k, channels) and seen flags (k, objects) of the slots ``rows``:
-        the camera's batch arrays themselves when the frames are rows of one, else gathered."""
+    def _measurements(self, rows: list[int], dets: Sequence[Detections]) -> _Measured:
+        """The frames of the slots ``rows``: the camera's batch arrays themselves when the frames
+        are rows of one, one slot's own arrays, or else gathered."""
+        k, n = len(rows), self._n
         if type(dets) is DeliveredFrames:
             source = dets.sources[rows[0]]
             if source is not None:
@@ -483,10 +509,18 @@ class EstimatorBatch:
                         break
                     picked.append(source[2])
                 else:
-                    if len(picked) == values.shape[0]:  # every row, in order
-                        return values, seen
-                    return values[picked], seen[picked]
-        k, n = len(rows), self._n
+                    if len(picked) != values.shape[0]:  # not every row in order: a subset
+                        values, seen = values[picked], seen[picked]
+                    all_seen = np.count_nonzero(seen) == k * self._m
+                    return _Measured(values, None, None, None if all_seen else seen)
+        if k == 1:
+            det = dets[rows[0]]
+            seen_object = None
+            if not (det.ball_seen and np.count_nonzero(det.robot_seen) == n):
+                seen_object = np.empty((1, self._m), dtype=bool)
+                seen_object[0, :n] = det.robot_seen
+                seen_object[0, n] = det.ball_seen
+            return _Measured(None, det.robot_pose, det.ball_position, seen_object)
         values = np.empty((k, self._channels))
         pose = values[:, : 3 * n].reshape(k, n, 3)
         ball = values[:, 3 * n :]
@@ -497,7 +531,8 @@ class EstimatorBatch:
             ball[i] = det.ball_position
             seen[i, :n] = det.robot_seen
             seen[i, n] = det.ball_seen
-        return values, seen
+        all_seen = np.count_nonzero(seen) == k * self._m
+        return _Measured(values, None, None, None if all_seen else seen)
 
     def _predict(self, bank: _Bank, dts: list[float]) -> None:
         """Step 1, in place: each slot's state and covariance from its last exposure time to
@@ -532,19 +567,24 @@ class EstimatorBatch:
         self._process_noise[dt] = terms
         return terms
 
-    def _correct_tracked(
-        self, bank: _Bank, rows: list[int], z: FloatArray, seen_object: BoolArray
-    ) -> bool:
+    def _correct_tracked(self, bank: _Bank, rows: list[int], frames: _Measured) -> bool:
         """Step 2 when every object of every slot is tracked (the fast path): the plain Kalman
         correction of the seen objects and coasting of the others, if no innovation comes near
         a manoeuvre, teleport or heading-reset threshold and no unseen object reaches the
         coasting limit (True). Otherwise nothing is changed (False): the general path takes
         the frames."""
         innovation, p00, p01 = bank.innovation, bank.p00, bank.p01
-        np.subtract(z, bank.value, out=innovation)
+        if frames.values is not None:
+            np.subtract(frames.values, bank.value, out=innovation)
+        else:  # one slot's detections (broadcast over the bank's one row)
+            pose, ball = frames.pose, frames.ball
+            assert pose is not None and ball is not None
+            np.subtract(pose, bank.value_pose, out=bank.innovation_pose)
+            np.subtract(ball, bank.value_ball, out=bank.innovation_ball)
         k = len(rows)
         seen: BoolArray | None = None  # per channel; None: all (the usual frame, no masking)
-        if np.count_nonzero(seen_object) != k * self._m:
+        seen_object = frames.seen
+        if seen_object is not None:
             unseen_frames = np.where(seen_object, 0, bank.unseen + 1)
             if np.count_nonzero(unseen_frames > self._max_coast_frames):
                 return False  # lost: the general path lets go of it
@@ -590,12 +630,19 @@ class EstimatorBatch:
         self,
         bank: _Bank,
         rows: list[int],
-        z: FloatArray,
-        seen_object: BoolArray,
+        frames: _Measured,
         dts: list[float],
     ) -> None:
         """Step 2 in every case: initialisation, manoeuvres, dropouts, coasting and loss."""
-        n = self._n
+        n, k = self._n, len(rows)
+        z = frames.values
+        if z is None:
+            z = np.empty((k, self._channels))
+            z[:, : 3 * n].reshape(k, n, 3)[:] = frames.pose
+            z[:, 3 * n :] = frames.ball
+        seen_object = frames.seen
+        if seen_object is None:
+            seen_object = np.ones((k, self._m), dtype=bool)
         value, rate = bank.value, bank.rate
         p00, p01, p11, r = bank.p00, bank.p01, bank.p11, self._r
 
