@@ -83,6 +83,8 @@ def _observed(
     """The slots advanced this tick: active and with a value, ascending."""
     if len(values) != size:
         raise ValueError(f"expected {size} values, one per slot, got {len(values)}")
+    if size == 1 and active is None:
+        return [] if values[0] is None else [0]
     if active is None:
         return [b for b, value in enumerate(values) if value is not None]
     if len(active) != size:
@@ -95,11 +97,14 @@ class DeliveredFrames(list[Detections | None]):
     each frame's arrays live, which :meth:`EstimatorBatch.update` uses when given this list."""
 
     __slots__ = ("made", "sources")
+    made: list[Detections | None]  # the records as delivered (the list itself may be changed)
+    sources: list[_Source | None]
 
-    def __init__(self, made: list[Detections | None], sources: list[_Source | None]) -> None:
-        super().__init__(made)
-        self.made = tuple(made)  # the records as delivered (the list itself may be changed)
-        self.sources = sources
+
+def _delivered(made: list[Detections | None], sources: list[_Source | None]) -> DeliveredFrames:
+    frames = DeliveredFrames(made)
+    frames.made, frames.sources = made, sources
+    return frames
 
 
 class CameraBatch:
@@ -146,7 +151,7 @@ class CameraBatch:
         made: list[Detections | None] = [None] * size
         sources: list[_Source | None] = [None] * size
         if k == 0:
-            return DeliveredFrames(made, sources)
+            return _delivered(made, sources)
         snaps: list[Snapshot] = [snapshots[b] for b in rows]  # type: ignore[misc]
         robot_ids = snaps[0].robot_ids
         n = len(robot_ids)
@@ -159,30 +164,23 @@ class CameraBatch:
         if n != self._n:
             self._noise_scale = self._noise_scale_for(n)
             self._n = n
-        # Each slot's draws in its own row: the values become the frames (poses row by row,
-        # ball), the uniforms decide the dropouts.
-        measured = np.empty((k, 3 * n + 2))
-        uniform = np.empty((k, n + 1))
-        rngs = self._rngs
-        for i, b in enumerate(rows):
-            rng = rngs[b]
-            if rng is None:
-                raise ValueError(f"camera slot {b} has no camera yet: renew it first")
-            rng.standard_normal(out=measured[i])
-            rng.random(out=uniform[i])
+        measured, uniform = self._draw(rows, n)
         measured *= self._noise_scale
         pose = measured[:, : 3 * n].reshape(k, n, 3)
         ball = measured[:, 3 * n :]
-        if k < _STACK_TRUTH_FROM:
+        few = k < _STACK_TRUTH_FROM
+        if few:  # each slot's views first, its truth added through them
+            poses = [measured[i, : 3 * n].reshape(n, 3) for i in range(k)]
+            balls = [measured[i, 3 * n :] for i in range(k)]
             for i, snap in enumerate(snaps):
-                row = pose[i]
+                row = poses[i]
                 row += snap.robot_pose
-                row = ball[i]
+                row = balls[i]
                 row += snap.ball_position
         else:
             pose += np.array([snap.robot_pose for snap in snaps])
             ball += np.array([snap.ball_position for snap in snaps])
-        heading = measured[:, 2 : 3 * n : 3]
+        heading = measured[0, 2 : 3 * n : 3] if k == 1 else measured[:, 2 : 3 * n : 3]
         wrap_angles(heading, out=heading)
         seen = uniform >= self._dropout_probability
         ball_seen = [True] * k
@@ -191,17 +189,22 @@ class CameraBatch:
             ball_seen = seen[:, n].tolist()
             ball[~seen[:, n]] = np.nan
         # the frames: read-only views of the two arrays (nothing else holds them)
-        pose.setflags(write=False)
-        ball.setflags(write=False)
         seen.setflags(write=False)
-        measured.setflags(write=False)
-        robot_seen = seen[:, :n]
+        if few:
+            for row in poses:
+                row.setflags(write=False)
+            for row in balls:
+                row.setflags(write=False)
+        else:
+            pose.setflags(write=False)
+            ball.setflags(write=False)
+            poses, balls = list(pose), list(ball)
         rings = self._rings
         for i, b in enumerate(rows):
             snap = snaps[i]
             ring = rings[b]
             ring.append(
-                (snap.t_s, pose[i], robot_seen[i], ball[i], ball_seen[i], (measured, seen, i))
+                (snap.t_s, poses[i], seen[i, :n], balls[i], ball_seen[i], (measured, seen, i))
             )
             exposure_t_s, due_pose, due_seen, due_ball, due_ball_seen, source = ring[0]
             made[b] = (
@@ -218,16 +221,47 @@ class CameraBatch:
                 )
             )
             sources[b] = source
-        return DeliveredFrames(made, sources)
+        return _delivered(made, sources)
+
+    def _draw(self, rows: list[int], n: int) -> tuple[FloatArray, FloatArray]:
+        """Each observed slot's draws in its own row: ``3 n + 2`` normals (they become the
+        frame: poses row by row, ball) and ``n + 1`` uniforms (the dropouts)."""
+        c, k = 3 * n + 2, len(rows)
+        rngs = self._rngs
+        if k == 1:
+            rng = rngs[rows[0]]
+            if rng is None:
+                raise ValueError(f"camera slot {rows[0]} has no camera yet: renew it first")
+            measured = rng.standard_normal((1, c))
+            uniform = rng.random((1, n + 1))
+        else:
+            measured = np.empty((k, c))
+            uniform = np.empty((k, n + 1))
+            for i, b in enumerate(rows):
+                rng = rngs[b]
+                if rng is None:
+                    raise ValueError(f"camera slot {b} has no camera yet: renew it first")
+                rng.standard_normal(out=measured[i])
+                rng.random(out=uniform[i])
+        return measured, uniform
 
     def _noise_scale_for(self, n: int) -> FloatArray:
         """Standard deviations of the ``3 n + 2`` normal draws (m, m, rad per robot; m, m)."""
         position, heading = self._config.position_noise_m, self._config.heading_noise_rad
-        return np.append(np.tile([position, position, heading], n), [position, position])
+        scale = np.append(np.tile([position, position, heading], n), [position, position])
+        return scale[None]  # (1, draws): a camera of one multiplies by one shape
 
 
 #: Estimate(...) without its frozen __init__ and __post_init__ (the estimator's values are valid).
 _new_estimate = record_maker(Estimate)
+
+
+def _headings(channels: FloatArray) -> FloatArray:
+    """The heading channels of a bank's segment (k, channels): (k, N), or (N,) for one row (a
+    1-D view: a strided 2-D one costs a ufunc twice as much)."""
+    if channels.shape[0] == 1:
+        return channels[0, HEADINGS]
+    return channels[:, HEADINGS]
 
 
 class _Measured:
@@ -294,14 +328,14 @@ class _Bank:
         self.q_terms = filter_[7:9]  # += [q dt^2/2, q dt^3/3]
         self.moments = filter_[0:3]  # value, p01, p00
         self.innovation = np.empty(filter_.shape[1:])  # z - value, in place (the fast path)
-        k, c = self.value.shape
-        n = (c - 2) // 3
-        self.innovation_heading = self.innovation[:, HEADINGS]
-        self.innovation_pose = self.innovation[:, : 3 * n].reshape(k, n, 3)
-        self.innovation_ball = self.innovation[:, 3 * n :]
-        self.value_heading = self.value[:, HEADINGS]
-        self.value_pose = self.value[:, : 3 * n].reshape(k, n, 3)
-        self.value_ball = self.value[:, 3 * n :]
+        n = (self.value.shape[1] - 2) // 3
+        self.innovation_heading = _headings(self.innovation)
+        self.value_heading = _headings(self.value)
+        # one slot's frame (N, 3), (2,) is read into the row itself (numpy's quicker loop)
+        self.innovation_pose = self.innovation[0, : 3 * n].reshape(n, 3)
+        self.innovation_ball = self.innovation[0, 3 * n :]
+        self.value_pose = self.value[0, : 3 * n].reshape(n, 3)
+        self.value_ball = self.value[0, 3 * n :]
 
 
 class EstimatorBatch:
@@ -376,6 +410,10 @@ class EstimatorBatch:
         screen = self._teleport_sq[self._object_of_channel]
         screen[heading] = tuning.heading_reset_rad**2
         self._screen_sq = 0.25 * screen
+        # As rows (1, channels): the shape of a bank of one, whose ufuncs then take numpy's
+        # loop for operands of one shape (a broadcast costs about twice as much).
+        for name in ("_r", "_q", "_rate_prior_var", "_gate_sq_per_channel", "_screen_sq"):
+            setattr(self, name, getattr(self, name)[None])
         self._fast_path = True  # False: every frame takes the general path (a test's reference)
 
         # Filter state of every slot at its exposure time (None before its first frame).
@@ -389,7 +427,7 @@ class EstimatorBatch:
         self._bank = _Bank(self._filter, self._tracked, self._unseen)
         output = self._filter[3:5]  # lagged value, rate
         self._output = output
-        self._lagged_heading = self._filter[3][:, HEADINGS]
+        self._lagged_heading = _headings(self._filter[3])
         # Per slot: every object tracked, unseen_frames maybe non-zero, the estimate's flags.
         self._all_tracked = [False] * size
         self._coasting = [False] * size
@@ -481,7 +519,9 @@ class EstimatorBatch:
             # zeros to zeros and positive variances, which leaves every bit as it is.
             self._predict(bank, dts)
         all_tracked = self._all_tracked
-        fast = self._fast_path and all(all_tracked[b] for b in rows)
+        fast = self._fast_path and (
+            all_tracked[rows[0]] if len(rows) == 1 else all(all_tracked[b] for b in rows)
+        )
         general = not (fast and self._correct_tracked(bank, rows, frames))
         if general:
             self._correct_general(bank, rows, frames, dts)
@@ -538,7 +578,7 @@ class EstimatorBatch:
         """Step 1, in place: each slot's state and covariance from its last exposure time to
         its dt later."""
         first = dts[0]
-        if all(dt == first for dt in dts):
+        if len(dts) == 1 or all(dt == first for dt in dts):
             terms = self._process_noise.get(first)
             dt, q1, q23 = terms if terms is not None else self._process_noise_terms(first)
         else:
@@ -563,7 +603,7 @@ class EstimatorBatch:
         if len(self._process_noise) >= 64:  # a jittery clock: do not grow without bound
             self._process_noise.clear()
         q = self._q
-        terms = (np.array(dt), q * dt, np.stack([q * (dt**2 / 2.0), q * (dt**3 / 3.0)])[:, None])
+        terms = (np.array(dt), q * dt, np.stack([q * (dt**2 / 2.0), q * (dt**3 / 3.0)]))
         self._process_noise[dt] = terms
         return terms
 
@@ -606,7 +646,7 @@ class EstimatorBatch:
         wrap_angles(bank.value_heading, out=bank.value_heading)
         coasting = self._coasting
         if seen is None:
-            if any(coasting[b] for b in rows):
+            if coasting[rows[0]] if len(rows) == 1 else any(coasting[b] for b in rows):
                 bank.unseen.fill(0)
                 for b in rows:
                     coasting[b] = False
@@ -717,7 +757,7 @@ class EstimatorBatch:
         t_s = self._t_s
         latencies = [dets[b].t_s - t_s[b] for b in rows]  # type: ignore[operator]
         first = latencies[0] if latencies else 0.0
-        if len(rows) == self.size and all(lat == first for lat in latencies):
+        if len(rows) == self.size and (len(rows) == 1 or all(lat == first for lat in latencies)):
             latency = self._latency.get(first)
             if latency is None:
                 if len(self._latency) >= 64:
