@@ -425,8 +425,8 @@ class EstimatorBatch:
         self._tracked: BoolArray = np.zeros((size, m), dtype=bool)
         self._unseen = np.zeros((size, m), dtype=np.int64)
         self._bank = _Bank(self._filter, self._tracked, self._unseen)
-        output = self._filter[3:5]  # lagged value, rate
-        self._output = output
+        self._output = self._filter[3:5]  # lagged value, rate
+        self._value, self._lagged, self._rate = self._filter[0], self._filter[3], self._filter[4]
         self._lagged_heading = _headings(self._filter[3])
         # Per slot: every object tracked, unseen_frames maybe non-zero, the estimate's flags.
         self._all_tracked = [False] * size
@@ -514,7 +514,7 @@ class EstimatorBatch:
             else _Bank(self._filter[:, rows], self._tracked[rows], self._unseen[rows])
         )
         frames = self._measurements(rows, dets)
-        if max(dts) > 0.0:
+        if (dts[0] if len(dts) == 1 else max(dts)) > 0.0:
             # A slot at its first frame (dt 0) has its fresh state: predicting it by 0 adds
             # zeros to zeros and positive variances, which leaves every bit as it is.
             self._predict(bank, dts)
@@ -754,41 +754,42 @@ class EstimatorBatch:
     ) -> list[Estimate | None]:
         """Step 3: each observed slot's state predicted from its exposure time to the frame's
         delivery time, as an estimate."""
-        t_s = self._t_s
-        latencies = [dets[b].t_s - t_s[b] for b in rows]  # type: ignore[operator]
+        t_s, size = self._t_s, self.size
+        if size == 1:
+            latencies = [dets[0].t_s - t_s[0]] if rows else []  # type: ignore[operator]
+        else:
+            latencies = [dets[b].t_s - t_s[b] for b in rows]  # type: ignore[operator]
         first = latencies[0] if latencies else 0.0
-        if len(rows) == self.size and (len(rows) == 1 or all(lat == first for lat in latencies)):
+        if len(rows) == size and (size == 1 or all(lat == first for lat in latencies)):
             latency = self._latency.get(first)
             if latency is None:
                 if len(self._latency) >= 64:
                     self._latency.clear()
                 latency = self._latency[first] = np.array(first)
         else:  # per slot (0 where not observed: its lagged value is not read)
-            column = np.zeros((self.size, 1))
-            column[rows, 0] = latencies
-            latency = column
-        filter_ = self._filter
-        lagged = filter_[3]
-        np.multiply(filter_[4], latency, out=lagged)
-        lagged += filter_[0]
+            latency = np.zeros((size, 1))
+            latency[rows, 0] = latencies
+        lagged = self._lagged
+        np.multiply(self._rate, latency, out=lagged)
+        lagged += self._value
         wrap_angles(self._lagged_heading, out=self._lagged_heading)
-        estimate = frozen(self._output.copy())  # one fresh array; read-only views of it
-        n = self._n
-        poses = estimate[:, :, : 3 * n].reshape(2, self.size, n, 3)
-        balls = estimate[:, :, 3 * n :]
+        # one fresh array, flat: per slot b, segment 0 (lagged value) at b c, 1 (rate) at (B + b) c
+        estimate = frozen(self._output.copy()).reshape(-1)
+        n, c = self._n, self._channels
         robot_ids, robot_tracked, ball_tracked = (
             self._robot_ids,
             self._robot_tracked,
             self._ball_tracked,
         )
         for b in rows:
+            at, rate_at = b * c, (size + b) * c
             out[b] = _new_estimate(  # positional, in field order
                 dets[b].t_s,
                 robot_ids,
-                poses[0, b],  # robot_pose
-                poses[1, b],  # robot_velocity
-                balls[0, b],  # ball_position
-                balls[1, b],  # ball_velocity
+                estimate[at : at + 3 * n].reshape(n, 3),  # robot_pose
+                estimate[rate_at : rate_at + 3 * n].reshape(n, 3),  # robot_velocity
+                estimate[at + 3 * n : at + c],  # ball_position
+                estimate[rate_at + 3 * n : rate_at + c],  # ball_velocity
                 robot_tracked[b],
                 ball_tracked[b],
                 HOME,
