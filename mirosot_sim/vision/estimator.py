@@ -30,11 +30,13 @@ camera's perfect detections pass through and the estimate is the truth exactly.
 
 Cost: ``update`` runs at every tick on about 20 channels, where the price is the number of numpy
 calls, not the arithmetic (and a broadcast ufunc costs more than two 1-D ones). So the filter is
-one flat buffer of 1-D segments (value, p01, p00, lagged value, rate, p11, scratch) updated in
-place, neighbours in one operation where they can be; the innovations are computed straight from
-the frame's arrays (its layout is the filter's), the estimate's arrays are views of one copy of
-the buffer, and the estimate is built without its frozen ``__init__``
-(:func:`~mirosot_sim.records.record_maker`). The process noise terms are cached per dt
+one buffer of segments (value, p01, p00, lagged value, rate, p11, scratch), each (slots, channels)
+in the :class:`~mirosot_sim.vision.batch.EstimatorBatch` that an estimator is a slot of (the
+arithmetic of many matches in the same calls), updated in place, neighbours in one operation where
+they can be; the innovations are computed straight from the frame's arrays (its layout is the
+filter's), the estimate's arrays are views of one copy of the buffer, and the estimate is built
+without its frozen ``__init__`` (:func:`~mirosot_sim.records.record_maker`). The process noise
+terms are cached per dt
 (the camera period, give or take the last bits of the clock). The covariance is recomputed every
 frame: it does not settle bit for bit (at a constant dt it ends in a cycle of 2 to 4 frames, and
 dt changes in its last bits in about 40 % of frames, dropouts disturb single objects). A *fast
