@@ -152,7 +152,9 @@ class CameraBatch:
         sources: list[_Source | None] = [None] * size
         if k == 0:
             return _delivered(made, sources)
-        snaps: list[Snapshot] = [snapshots[b] for b in rows]  # type: ignore[misc]
+        snaps: list[Snapshot] = (
+            [snapshots[rows[0]]] if k == 1 else [snapshots[b] for b in rows]  # type: ignore[list-item,misc]
+        )
         robot_ids = snaps[0].robot_ids
         n = len(robot_ids)
         for snap in snaps:
@@ -166,18 +168,20 @@ class CameraBatch:
             self._n = n
         measured, uniform = self._draw(rows, n)
         measured *= self._noise_scale
-        pose = measured[:, : 3 * n].reshape(k, n, 3)
-        ball = measured[:, 3 * n :]
         few = k < _STACK_TRUTH_FROM
+        poses: list[FloatArray] = []
+        balls: list[FloatArray] = []
         if few:  # each slot's views first, its truth added through them
-            poses = [measured[i, : 3 * n].reshape(n, 3) for i in range(k)]
-            balls = [measured[i, 3 * n :] for i in range(k)]
             for i, snap in enumerate(snaps):
-                row = poses[i]
+                row = measured[i, : 3 * n].reshape(n, 3)
                 row += snap.robot_pose
-                row = balls[i]
+                poses.append(row)
+                row = measured[i, 3 * n :]
                 row += snap.ball_position
+                balls.append(row)
         else:
+            pose = measured[:, : 3 * n].reshape(k, n, 3)
+            ball = measured[:, 3 * n :]
             pose += np.array([snap.robot_pose for snap in snaps])
             ball += np.array([snap.ball_position for snap in snaps])
         heading = measured[0, 2 : 3 * n : 3] if k == 1 else measured[:, 2 : 3 * n : 3]
@@ -185,9 +189,9 @@ class CameraBatch:
         seen = uniform >= self._dropout_probability
         ball_seen = [True] * k
         if np.count_nonzero(seen) < k * (n + 1):  # something was dropped
-            pose[~seen[:, :n]] = np.nan
+            measured[:, : 3 * n].reshape(k, n, 3)[~seen[:, :n]] = np.nan
             ball_seen = seen[:, n].tolist()
-            ball[~seen[:, n]] = np.nan
+            measured[:, 3 * n :][~seen[:, n]] = np.nan
         # the frames: read-only views of the two arrays (nothing else holds them)
         seen.setflags(write=False)
         if few:
