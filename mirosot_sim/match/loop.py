@@ -41,9 +41,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import NamedTuple, Protocol
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 
@@ -69,7 +69,10 @@ from mirosot_sim.strategy.commands import Command, CommandLimits, HitBall, Hold,
 from mirosot_sim.strategy.faults import StrategyError
 from mirosot_sim.strategy.registry import make_strategy
 from mirosot_sim.teams import AWAY, BALL_ID, HOME, team_of
-from mirosot_sim.vision import Camera, Estimate, Estimator
+from mirosot_sim.vision import Camera, Detections, Estimate, Estimator
+
+if TYPE_CHECKING:
+    from mirosot_sim.match.batch import MatchBatch
 
 TEAMS = (HOME, AWAY)
 #: The stages of ``Match.tick``, in order, that a stage observer is told of as each begins
@@ -88,6 +91,9 @@ STAGES = (
 )
 #: What a held robot is commanded (field frame and own frame alike).
 HOLD = Hold()
+#: The external teams' orders ``step`` accepted, to give: (team, robot id, own-frame command).
+Orders = Sequence[tuple[TeamController, str, Command]]
+NO_ORDERS: Orders = ()
 
 
 class Observer(Protocol):
@@ -134,10 +140,6 @@ class Step(NamedTuple):
     t_s: float  # simulated time after this tick (s)
 
 
-def _unstaged(stage: str) -> None:
-    """No stage observer: nothing to tell."""
-
-
 class Match:
     """One match of a scenario with one seed: ``step()`` plays one camera tick, ``run()`` plays
     it to the end.
@@ -155,6 +157,42 @@ class Match:
         observers: Iterable[Observer] = (),
         external_teams: Iterable[str] = (),
     ) -> None:
+        from mirosot_sim.match.batch import MatchBatch  # the batch module imports this one
+
+        first_seed = self._prepare(scenario, seed, duration_s, observers, external_teams)
+        self._batch, self._slot = MatchBatch._of_one(self), 0
+        self._start(first_seed)
+
+    @classmethod
+    def _in_slot(
+        cls,
+        batch: MatchBatch,
+        slot: int,
+        scenario: Scenario,
+        *,
+        seed: int | None = None,
+        duration_s: float | None = None,
+        observers: Iterable[Observer] = (),
+        external_teams: Iterable[str] = (),
+    ) -> Match:
+        """The match of ``batch``'s slot ``slot`` (``MatchBatch`` builds its matches so): the
+        same match as ``Match(scenario, ...)`` with these arguments, its world, camera and
+        estimator the batch's in that slot."""
+        match = cls.__new__(cls)
+        first_seed = match._prepare(scenario, seed, duration_s, observers, external_teams)
+        match._batch, match._slot = batch, slot
+        match._start(first_seed)
+        return match
+
+    def _prepare(
+        self,
+        scenario: Scenario,
+        seed: int | None,
+        duration_s: float | None,
+        observers: Iterable[Observer],
+        external_teams: Iterable[str],
+    ) -> int:
+        """What stays for the match's life (the arguments checked); returns the first seed."""
         self.scenario = scenario
         self.config = cfg = scenario.config
         if duration_s is not None:
@@ -178,19 +216,20 @@ class Match:
         self._robot_radius = cfg.robot.size_m * math.sqrt(2.0) / 2.0  # r_ob of Eq. (21b)
         self._dt = 1.0 / cfg.physics.camera_rate_hz
         self._n_ticks = round(self.duration_s * cfg.physics.camera_rate_hz)
-        self._start(scenario.seed if seed is None else seed)
+        return scenario.seed if seed is None else seed
 
     # --- set-up -----------------------------------------------------------------------------
     def _start(self, seed: int) -> None:
-        """Everything that changes during a match, as at its start with ``seed``."""
-        cfg, scenario = self.config, self.scenario
+        """Everything that changes during a match, as at its start with ``seed``: the world,
+        camera and estimator renewed in the match's slot of its batch."""
+        cfg, scenario, batch, slot = self.config, self.scenario, self._batch, self._slot
         self.seed = seed
         streams = np.random.SeedSequence(seed).spawn(3)
         vision_rng, home_rng, away_rng = (np.random.default_rng(s) for s in streams)
-        self.world = World(cfg, robot_ids=self.robot_ids)
+        self.world: World = batch.worlds.renew(slot)
         self.referee = Referee.from_config(cfg)
-        self.camera = Camera(cfg.vision, vision_rng)
-        self.estimator = Estimator(cfg.vision, self._dt, robot_ids=self.robot_ids)
+        self.camera: Camera = batch.cameras.renew(slot, vision_rng)
+        self.estimator: Estimator = batch.estimators.renew(slot)
         self.views = ViewBuilder(self.field, cfg, self.robot_ids, not self.external_teams)
         #: Why a strategy ended the match, if one did (its traceback is the author's to read).
         self.failure: StrategyError | None = None
@@ -360,6 +399,23 @@ class Match:
         for a command to a robot that is not an external team's or that is not a command, and
         :class:`StrategyError` when a team's strategy raises (the match is then over).
         """
+        first_event = self._enter(self._accepted(commands))
+        wall0 = time.perf_counter()
+        try:
+            failed = self._batch._tick((self,))
+        except KeyboardInterrupt:
+            self._interrupted(time.perf_counter() - wall0)
+            raise
+        self._wall_s += time.perf_counter() - wall0
+        if failed:
+            self._fail(failed[0][1])
+            raise failed[0][1]
+        return self._left(first_event)
+
+    # --- the steps of ``step`` (``MatchBatch.step`` takes them for each of its slots) ---------
+    def _accepted(self, commands: Mapping[str, Command] | None) -> Orders:
+        """``step``'s checks: the match not over and ``commands`` fit to be given (the orders
+        to give, which nothing has changed yet), else the error ``step`` raises."""
         if self.done:
             raise MatchOverError(
                 f"the match is over at t = {self.world.time_s:.3f} s: reset() it or make a new one"
@@ -367,29 +423,40 @@ class Match:
         if commands:
             if commands.__class__ is not dict:
                 check_commands(commands)
-            self._give(commands)
-        elif commands is not None and commands.__class__ is not dict:
+            return self._checked(commands)
+        if commands is not None and commands.__class__ is not dict:
             check_commands(commands)
+        return NO_ORDERS
+
+    def _enter(self, orders: Orders) -> int:
+        """Give the accepted orders, tell the observers the match starts if it has not; returns
+        where this tick's events begin in :attr:`events`."""
+        for team, rid, cmd in orders:
+            team.give(rid, cmd)
         if not self._started:
             self._begin()
-        first_event = len(self.events)
-        wall0 = time.perf_counter()
-        try:
-            snap = self.tick()
-        except (StrategyError, KeyboardInterrupt) as exc:
-            self._wall_s += time.perf_counter() - wall0
-            if isinstance(exc, StrategyError):
-                self.failure = exc
-            self._end("interrupted" if isinstance(exc, KeyboardInterrupt) else str(exc))
-            raise
-        self._wall_s += time.perf_counter() - wall0
+        return len(self.events)
+
+    def _left(self, first_event: int) -> Step:
+        """The step just played (its events from ``first_event``); the end told if it is over."""
         done = self.done
         if done:
             self._end(None)
+        snap = self.snapshot
         return Step(snap, self.estimate, tuple(self.events[first_event:]), done, snap.t_s)
 
-    def _give(self, commands: Mapping[str, Command]) -> None:
-        """Check the external teams' new commands, then make them their robots' orders."""
+    def _fail(self, error: StrategyError) -> None:
+        """A strategy failed this tick: the match is over with its error."""
+        self.failure = error
+        self._end(str(error))
+
+    def _interrupted(self, wall_s: float) -> None:
+        """A stop signal inside the tick (``wall_s`` of it this match's): the match is over."""
+        self._wall_s += wall_s
+        self._end("interrupted")
+
+    def _checked(self, commands: Mapping[str, Command]) -> Orders:
+        """The external teams' new commands, checked, as orders to give their robots."""
         given: list[tuple[TeamController, str, Command]] = []
         for rid, cmd in commands.items():
             team = self.teams.get(team_of(rid)) if rid in self.pilots else None
@@ -401,8 +468,7 @@ class Match:
                 )
             team.check(rid, cmd, self.stats.ticks)
             given.append((team, rid, cmd))
-        for team, rid, cmd in given:
-            team.give(rid, cmd)
+        return given
 
     def view(self, team: str) -> TeamView:
         """What ``team`` decides from at the next tick: the current estimate in its own frame
@@ -456,14 +522,22 @@ class Match:
 
     def tick(self) -> Snapshot:
         """Advance one camera tick; returns the new snapshot (``step`` is the public way: it
-        also keeps the match's end and the observers' start and end)."""
-        stage = self._stage if self._staged else _unstaged
-        t = self.world.time_s
-        for c in self.timeline.due(t):
+        also keeps the match's end and the observers' start and end). A strategy's error is
+        raised (``step`` ends the match with it)."""
+        failed = self._batch._tick((self,))
+        if failed:
+            raise failed[0][1]
+        return self.snapshot
+
+    # --- the tick's phases, each run by the batch over its slots (MatchBatch._tick) ---------
+    def _script_due(self) -> None:
+        """The script's commands due now."""
+        for c in self.timeline.due(self.world.time_s):
             self._script(c)
-        stage("decision")
-        commands = self._decide()
-        stage("pilots")
+
+    def _wheel_targets(self, commands: Mapping[str, Command]) -> tuple[list[float], list[float]]:
+        """Each robot's pilot given its command, and its wheel set-points (robot_ids order)."""
+        t = self.world.time_s
         # every robot as an obstacle for the others, from the estimate the teams decided from
         poses, velocities = self.views.poses, self.views.velocities
         scene = RobotScene(poses, velocities, self._robot_radius)
@@ -476,14 +550,12 @@ class Match:
             left, right = pilot.drive(t, poses[row], velocities[row], scene, row)
             lefts.append(left)
             rights.append(right)
-        stage("drive")
-        self.world.set_wheel_target_lists(lefts, rights)
-        stage("physics")
-        goal_side = self.world.step_tick()
+        return lefts, rights
+
+    def _judge(self, snap: Snapshot, goal_side: int) -> Snapshot:
+        """The referee reads the new snapshot and decides; its placements applied (the
+        snapshot taken again then). Returns the tick's snapshot."""
         self.restart = None
-        stage("snapshot")
-        snap = self.world.snapshot()
-        stage("referee")
         decision = self.referee.observe(snap, goal_side)
         if decision is not None:
             self._record(decision.events)
@@ -492,23 +564,27 @@ class Match:
                 snap = self.world.snapshot()
             self.over = self.over or decision.match_over
         self.snapshot = snap
-        self._see(stage)
-        stage("observers")
+        return snap
+
+    def _see(self) -> None:
+        """The camera observes the snapshot, the estimator filters it (at the start; the
+        batch's camera and estimator do it at each tick)."""
+        detections = self.camera.observe(self.snapshot)
+        self._saw(detections, self.estimator.update(detections))
+
+    def _saw(self, detections: Detections, estimate: Estimate) -> None:
+        """The camera's frame (``detections``, for network vision) and the estimator's estimate,
+        which the teams decide from at the next tick."""
+        self.detections = detections
+        self.estimate = estimate
+        self.views.see(estimate)
+
+    def _observed(self, snap: Snapshot) -> None:
+        """The tick's snapshot to the digest, the expectations and the observers."""
         self.stats.observe(snap)
         self.expect.observe(snap)
         for o in self.observers:
             o.on_tick(self, snap)
-        stage("end")
-        return snap
-
-    def _see(self, stage: Callable[[str], None] = _unstaged) -> None:
-        """The camera observes the snapshot; the estimator's estimate is what the teams decide
-        from at the next tick (``detections``: the camera's frame, for network vision)."""
-        stage("camera")
-        self.detections = self.camera.observe(self.snapshot)
-        stage("estimator")
-        self.estimate = estimate = self.estimator.update(self.detections)
-        self.views.see(estimate)
 
     def _script(self, c: ScriptCommand) -> None:
         if isinstance(c.action, BallAction):
