@@ -30,7 +30,6 @@ from mirosot_sim.match.arguments import check_seed
 from mirosot_sim.match.loop import Match, MatchOverError, Observer, Orders, Step
 from mirosot_sim.match.scenario import Scenario
 from mirosot_sim.physics.batch import WorldBatch
-from mirosot_sim.physics.snapshot import Snapshot
 from mirosot_sim.strategy.commands import Command
 from mirosot_sim.strategy.faults import StrategyError
 from mirosot_sim.vision.batch import CameraBatch, EstimatorBatch
@@ -222,21 +221,6 @@ class MatchBatch:
             snap = snaps[b]
             assert snap is not None  # an active slot's
             snaps[b] = m._judge(snap, goal_sides[b])
-        self._see(playing, snaps, active, stage)
-        stage("observers")
-        for m in playing:
-            m._observed(m.snapshot)
-        stage("end")
-        return failed
-
-    def _see(
-        self,
-        playing: Sequence[Match],
-        snaps: Sequence[Snapshot | None],
-        active: Sequence[bool] | None,
-        stage: Callable[[str], None],
-    ) -> None:
-        """The camera observes each playing slot's snapshot, its estimator filters that."""
         stage("camera")
         detections = self.cameras.observe(snaps, active)
         stage("estimator")
@@ -246,6 +230,11 @@ class MatchBatch:
             det, estimate = detections[b], estimates[b]
             assert det is not None and estimate is not None  # an active slot's
             m._saw(det, estimate)
+        stage("observers")
+        for m in playing:
+            m._observed(m.snapshot)
+        stage("end")
+        return failed
 
     @staticmethod
     def _decisions(
@@ -275,12 +264,12 @@ class MatchBatch:
         """What tells each stage as it begins: the batch's hooks, then each slot's stage
         observers (``Match``'s ``_stage``)."""
         hooks = self._hooks
+        if not hooks and len(matches) == 1:  # a single match: its own observers only
+            one = matches[0]
+            return one._stage if one._staged else _unstaged
         staged = [m for m in matches if m._staged]
-        if not hooks:
-            if not staged:
-                return _unstaged
-            if len(staged) == 1:
-                return staged[0]._stage
+        if not hooks and not staged:
+            return _unstaged
 
         def tell(stage: str) -> None:
             for hook in hooks:

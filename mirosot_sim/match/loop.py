@@ -1,6 +1,8 @@
 """The match loop: one camera tick after another, in a fixed order.
 
-Each camera tick (``Match.tick``):
+Each camera tick (``Match.tick``), in three phases:
+
+before physics, per match:
 
 1. the script's commands due now (ball and robot placements act on the world, robot commands
    override the teams' commands from now on);
@@ -8,13 +10,26 @@ Each camera tick (``Match.tick``):
    its strategy, or for an external team the commands given to ``Match.step``; script commands
    override them robot by robot; the commands are turned into field-frame commands (a
    ``HitBall`` is aimed at the intercept point now);
-3. each robot's pilot plans / tracks -> wheel speed set-points;
+3. each robot's pilot plans / tracks -> wheel speed set-points, which go to the world (drive);
+
+physics, once over the batch:
+
 4. the physics world steps its substeps (wheel speed loops every substep; a goal is latched at
    the first substep in which the ball is wholly inside a goal);
-5. the referee reads the new snapshot and decides; the loop applies its placements;
-6. the camera observes the new snapshot -> the estimator's filtered estimate, which the teams
-   decide from at the next tick;
-7. the snapshot goes to the digest, the expectations and the observers (trace, renderer).
+
+after physics:
+
+5. the world's snapshot (over the batch); the referee reads it and decides (per match); the
+   loop applies its placements (the snapshot taken again);
+6. the camera observes the new snapshot -> the estimator's filtered estimate (both over the
+   batch), which the teams decide from at the next tick;
+7. per match, the snapshot goes to the digest, the expectations and the observers (trace,
+   renderer).
+
+A match is a slot of a :class:`~mirosot_sim.match.batch.MatchBatch`: a single ``Match`` is a
+batch of one inside, played by the same phases, and ``MatchBatch`` runs each phase over all its
+active slots (its world, camera and estimator are the batch's in its slot), so a match plays bit
+for bit the same alone or in a batch.
 
 ``Match`` keeps this order and the match's lifecycle (set-up, ``step``, ``reset``, ``run``, the
 end and the observers) and applies the script's commands and the referee's decisions. Beside it:
@@ -108,7 +123,8 @@ class Observer(Protocol):
 
 class StageObserver(Observer, Protocol):
     """An observer also told when each stage of a tick begins (:data:`STAGES`), as benchmarks
-    time them; a match calls ``on_stage`` only on observers that have it."""
+    time them; a match calls ``on_stage`` only on observers that have it. In a batch of more
+    than one, a stage begins for every slot stepped together (it spans them all)."""
 
     def on_stage(self, match: Match, stage: str) -> None: ...
 
@@ -146,6 +162,10 @@ class Match:
 
     ``external_teams``: the teams (``"home"``, ``"away"``) whose strategy is not called: their
     commands come from outside, through ``step`` (an agent, a network peer).
+
+    Built alone, a match is a batch of one (:class:`~mirosot_sim.match.batch.MatchBatch`); a
+    match of a larger batch (``MatchBatch.matches``) has the same API, and its ``step`` plays
+    its slot alone.
     """
 
     def __init__(

@@ -36,12 +36,12 @@ class WorldBatch:
     def step_tick(self, active: Sequence[bool] | None = None) -> list[int]:
         """One camera tick of each active world: its goal side as ``World.step_tick``; 0 if
         inactive."""
-        return [
-            w.step_tick() if active is None or active[b] else 0 for b, w in enumerate(self.worlds)
-        ]
+        if active is None:
+            return [w.step_tick() for w in self.worlds]
+        return [w.step_tick() if on else 0 for w, on in zip(self.worlds, active, strict=True)]
 
     def snapshots(self, active: Sequence[bool] | None = None) -> list[Snapshot | None]:
         """Each active world's ``World.snapshot()``; ``None`` if inactive."""
-        return [
-            w.snapshot() if active is None or active[b] else None for b, w in enumerate(self.worlds)
-        ]
+        if active is None:
+            return [w.snapshot() for w in self.worlds]
+        return [w.snapshot() if on else None for w, on in zip(self.worlds, active, strict=True)]

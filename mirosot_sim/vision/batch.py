@@ -40,15 +40,11 @@ class CameraBatch:
         self, snapshots: Sequence[Snapshot | None], active: Sequence[bool] | None = None
     ) -> list[Detections | None]:
         """Each active slot's ``Camera.observe`` of its snapshot; ``None`` if inactive."""
-        out: list[Detections | None] = []
-        for b, camera in enumerate(self.cameras):
-            snapshot = snapshots[b]
-            out.append(
-                None
-                if snapshot is None or not (active is None or active[b])
-                else camera.observe(snapshot)
-            )
-        return out
+        flags = [True] * self.size if active is None else active
+        return [
+            camera.observe(snap) if on and snap is not None else None
+            for camera, snap, on in zip(self.cameras, snapshots, flags, strict=True)
+        ]
 
 
 class EstimatorBatch:
@@ -76,10 +72,8 @@ class EstimatorBatch:
         self, detections: Sequence[Detections | None], active: Sequence[bool] | None = None
     ) -> list[Estimate | None]:
         """Each active slot's ``Estimator.update`` with its detections; ``None`` if inactive."""
-        out: list[Estimate | None] = []
-        for b, estimator in enumerate(self.estimators):
-            det = detections[b]
-            out.append(
-                None if det is None or not (active is None or active[b]) else estimator.update(det)
-            )
-        return out
+        flags = [True] * self.size if active is None else active
+        return [
+            estimator.update(det) if on and det is not None else None
+            for estimator, det, on in zip(self.estimators, detections, flags, strict=True)
+        ]
