@@ -40,8 +40,9 @@ __all__ = ["MatchBatch"]
 Failure = tuple[Match, StrategyError]
 
 
-def _unstaged(stage: str) -> None:
-    """No stage hook or stage observer: nothing to tell."""
+#: What tells a stage to no one (no stage hook or stage observer): a builtin that ignores what
+#: it reads, called ten times a tick: cheaper than a Python function doing nothing.
+_UNSTAGED: Callable[[str], object] = len
 
 
 def _in_slot(error: Exception, slot: int) -> Exception:
@@ -198,61 +199,69 @@ class MatchBatch:
     def _tick(self, matches: Sequence[Match]) -> list[Failure]:
         """One camera tick of ``matches`` (distinct slots of this batch); returns the slots whose
         strategy failed (they did not play the tick: its decision is where they stopped)."""
-        stage = self._teller(matches)
+        tell = self._teller(matches)
+        playing, failed = self._before_physics(matches, tell)
+        if playing:
+            self._physics_and_after(playing, tell)
+        return failed
+
+    @staticmethod
+    def _before_physics(
+        matches: Sequence[Match], tell: Callable[[str], object]
+    ) -> tuple[Sequence[Match], list[Failure]]:
+        """Per slot: the script's commands due, the teams' decisions, the pilots' wheel
+        set-points, the drive. Returns the slots that play on and those whose strategy failed."""
         for m in matches:
             m._script_due()
-        stage("decision")
-        playing, commands, failed = self._decisions(matches)
-        if not playing:
-            return failed
-        stage("pilots")
-        wheels = [m._wheel_targets(c) for m, c in zip(playing, commands, strict=True)]
-        stage("drive")
-        for m, (left, right) in zip(playing, wheels, strict=True):
+        tell("decision")
+        playing = matches
+        commands: list[dict[str, Command]] = []
+        failed: list[Failure] = []
+        for m in matches:
+            try:
+                commands.append(m._decide())
+            except StrategyError as error:
+                failed.append((m, error))
+        if failed:
+            gone = [m for m, _ in failed]
+            playing = [m for m in matches if m not in gone]
+        tell("pilots")
+        wheels = []
+        for k, m in enumerate(playing):
+            wheels.append(m._wheel_targets(commands[k]))
+        tell("drive")
+        for k, m in enumerate(playing):
+            left, right = wheels[k]
             m.world.set_wheel_target_lists(left, right)
-        stage("physics")
+        return playing, failed
+
+    def _physics_and_after(self, playing: Sequence[Match], tell: Callable[[str], object]) -> None:
+        """The physics over the playing slots, their snapshots, the referee per slot, the
+        camera and the estimator over the slots, then per slot the views and the observers."""
+        tell("physics")
         active = None if len(playing) == self.size else self._mask(playing)
         goal_sides = self.worlds.step_tick(active)
-        stage("snapshot")
+        tell("snapshot")
         snaps = self.worlds.snapshots(active)
-        stage("referee")
+        tell("referee")
         for m in playing:
             b = m._slot
             snap = snaps[b]
             assert snap is not None  # an active slot's
             snaps[b] = m._judge(snap, goal_sides[b])
-        stage("camera")
+        tell("camera")
         detections = self.cameras.observe(snaps, active)
-        stage("estimator")
+        tell("estimator")
         estimates = self.estimators.update(detections, active)
         for m in playing:
             b = m._slot
             det, estimate = detections[b], estimates[b]
             assert det is not None and estimate is not None  # an active slot's
             m._saw(det, estimate)
-        stage("observers")
+        tell("observers")
         for m in playing:
             m._observed(m.snapshot)
-        stage("end")
-        return failed
-
-    @staticmethod
-    def _decisions(
-        matches: Sequence[Match],
-    ) -> tuple[Sequence[Match], list[dict[str, Command]], list[Failure]]:
-        """Each slot's teams' commands (field frame): the slots that play on, their commands,
-        and the slots whose strategy failed."""
-        commands: list[dict[str, Command]] = []
-        failed: list[Failure] = []
-        playing: list[Match] = []
-        for m in matches:
-            try:
-                commands.append(m._decide())
-            except StrategyError as error:
-                failed.append((m, error))
-            else:
-                playing.append(m)
-        return playing, commands, failed
+        tell("end")
 
     def _mask(self, playing: Sequence[Match]) -> list[bool]:
         flags = [False] * self.size
@@ -260,16 +269,16 @@ class MatchBatch:
             flags[m._slot] = True
         return flags
 
-    def _teller(self, matches: Sequence[Match]) -> Callable[[str], None]:
+    def _teller(self, matches: Sequence[Match]) -> Callable[[str], object]:
         """What tells each stage as it begins: the batch's hooks, then each slot's stage
-        observers (``Match``'s ``_stage``)."""
+        observers (``Match``'s ``_stage``); :data:`_UNSTAGED` when there is no one to tell."""
         hooks = self._hooks
         if not hooks and len(matches) == 1:  # a single match: its own observers only
             one = matches[0]
-            return one._stage if one._staged else _unstaged
+            return one._stage if one._staged else _UNSTAGED
         staged = [m for m in matches if m._staged]
         if not hooks and not staged:
-            return _unstaged
+            return _UNSTAGED
 
         def tell(stage: str) -> None:
             for hook in hooks:
