@@ -62,7 +62,7 @@ def stub(batch: MatchBatch) -> None:
     wheels = ([0.0] * len(batch.scenario.robot_ids),) * 2
     for m in batch.matches:
         commands: dict[str, Any] = {}
-        m._script_due = lambda: None  # type: ignore[method-assign]
+        m.timeline.due = lambda t_s: ()  # type: ignore[method-assign]
         m._decide = lambda c=commands: c  # type: ignore[method-assign]
         m._wheel_targets = lambda c, w=wheels: w  # type: ignore[method-assign]
         m._judge = lambda snap, side: snap  # type: ignore[method-assign]

@@ -199,7 +199,11 @@ class MatchBatch:
     def _tick(self, matches: Sequence[Match]) -> list[Failure]:
         """One camera tick of ``matches`` (distinct slots of this batch); returns the slots whose
         strategy failed (they did not play the tick: its decision is where they stopped)."""
-        tell = self._teller(matches)
+        if len(matches) == 1 and not self._hooks:  # a match alone: its own observers only
+            one = matches[0]
+            tell = one._stage if one._staged else _UNSTAGED
+        else:
+            tell = self._teller(matches)
         playing, failed = self._before_physics(matches, tell)
         if playing:
             self._physics_and_after(playing, tell)
@@ -212,7 +216,8 @@ class MatchBatch:
         """Per slot: the script's commands due, the teams' decisions, the pilots' wheel
         set-points, the drive. Returns the slots that play on and those whose strategy failed."""
         for m in matches:
-            m._script_due()
+            for c in m.timeline.due(m.world.time_s):  # the script's commands due now
+                m._script(c)
         tell("decision")
         playing = matches
         commands: list[dict[str, Command]] = []
@@ -273,9 +278,6 @@ class MatchBatch:
         """What tells each stage as it begins: the batch's hooks, then each slot's stage
         observers (``Match``'s ``_stage``); :data:`_UNSTAGED` when there is no one to tell."""
         hooks = self._hooks
-        if not hooks and len(matches) == 1:  # a single match: its own observers only
-            one = matches[0]
-            return one._stage if one._staged else _UNSTAGED
         staged = [m for m in matches if m._staged]
         if not hooks and not staged:
             return _UNSTAGED

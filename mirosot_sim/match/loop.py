@@ -550,11 +550,6 @@ class Match:
         return self.snapshot
 
     # --- the tick's phases, each run by the batch over its slots (MatchBatch._tick) ---------
-    def _script_due(self) -> None:
-        """The script's commands due now."""
-        for c in self.timeline.due(self.world.time_s):
-            self._script(c)
-
     def _wheel_targets(self, commands: Mapping[str, Command]) -> tuple[list[float], list[float]]:
         """Each robot's pilot given its command, and its wheel set-points (robot_ids order)."""
         t = self.world.time_s

@@ -9,6 +9,7 @@ replaces this file.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 
@@ -40,10 +41,11 @@ class CameraBatch:
         self, snapshots: Sequence[Snapshot | None], active: Sequence[bool] | None = None
     ) -> list[Detections | None]:
         """Each active slot's ``Camera.observe`` of its snapshot; ``None`` if inactive."""
-        flags = [True] * self.size if active is None else active
+        if active is None:  # every slot: each has its snapshot
+            return list(map(Camera.observe, self.cameras, cast("list[Snapshot]", snapshots)))
         return [
             camera.observe(snap) if on and snap is not None else None
-            for camera, snap, on in zip(self.cameras, snapshots, flags, strict=True)
+            for camera, snap, on in zip(self.cameras, snapshots, active, strict=True)
         ]
 
 
@@ -72,8 +74,11 @@ class EstimatorBatch:
         self, detections: Sequence[Detections | None], active: Sequence[bool] | None = None
     ) -> list[Estimate | None]:
         """Each active slot's ``Estimator.update`` with its detections; ``None`` if inactive."""
-        flags = [True] * self.size if active is None else active
+        if active is None:  # every slot: each has its detections
+            return list(
+                map(Estimator.update, self.estimators, cast("list[Detections]", detections))
+            )
         return [
             estimator.update(det) if on and det is not None else None
-            for estimator, det, on in zip(self.estimators, detections, flags, strict=True)
+            for estimator, det, on in zip(self.estimators, detections, active, strict=True)
         ]
