@@ -37,11 +37,11 @@ class WorldBatch:
         """One camera tick of each active world: its goal side as ``World.step_tick``; 0 if
         inactive."""
         if active is None:
-            return list(map(World.step_tick, self.worlds))
+            return [w.step_tick() for w in self.worlds]
         return [w.step_tick() if on else 0 for w, on in zip(self.worlds, active, strict=True)]
 
     def snapshots(self, active: Sequence[bool] | None = None) -> list[Snapshot | None]:
         """Each active world's ``World.snapshot()``; ``None`` if inactive."""
         if active is None:
-            return list(map(World.snapshot, self.worlds))
+            return [w.snapshot() for w in self.worlds]
         return [w.snapshot() if on else None for w, on in zip(self.worlds, active, strict=True)]
