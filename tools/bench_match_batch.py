@@ -8,8 +8,9 @@ Prints one JSON object:
   (the loops over slots, the checks and masks, the orders given, each slot's ``Step``), timed
   with every slot's stage work (script, decision, pilots, drive, referee, views, observers)
   and the batched calls (physics, snapshots, camera, estimator) replaced by constant stubs, so
-  that only the bookkeeping is left; ``bookkeeping_us_per_tick_single``: the same for a single
-  ``Match`` (its batch of one);
+  that only the bookkeeping is left (``stubs_us_per_slot_tick``: what calling the stubs alone
+  costs, and ``bookkeeping_less_stubs_us_per_slot_tick`` the difference);
+  ``bookkeeping_us_per_tick_single``: the stubbed step of a single ``Match`` (its batch of one);
 - ``batch_us_per_slot_tick`` and ``singles_us_per_slot_tick``: the real matches (idle teams by
   default), stepped as one batch of ``--size`` and as ``--size`` single ``Match`` objects one
   after the other, the fastest of ``--repeat`` rounds.
@@ -85,6 +86,31 @@ def bookkeeping_us(scenario: Scenario, size: int, ticks: int, repeat: int) -> fl
     return 1e6 * best / (ticks * size)
 
 
+def stubs_us(scenario: Scenario, size: int, ticks: int, repeat: int) -> float:
+    """Microseconds per slot and tick of calling the stubs alone, as a stubbed step calls them
+    (what :func:`bookkeeping_us` includes that is not the batch's)."""
+    batch = MatchBatch(scenario, size, seeds=list(range(size)))
+    stub(batch)
+    matches, worlds = batch.matches, batch.worlds
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(ticks):
+            worlds.step_tick(None)
+            snaps = worlds.snapshots(None)
+            batch.cameras.observe(snaps, None)
+            batch.estimators.update(snaps, None)  # type: ignore[arg-type]
+            for m in matches:
+                m.timeline.due(0.0)
+                left, right = m._wheel_targets(m._decide())
+                m.world.set_wheel_target_lists(left, right)
+                m._judge(m.snapshot, 0)
+                m._saw(m.detections, m.estimate)
+                m._observed(m.snapshot)
+        best = min(best, time.perf_counter() - t0)
+    return 1e6 * best / (ticks * size)
+
+
 def single_bookkeeping_us(scenario: Scenario, ticks: int, repeat: int) -> float:
     """The same for one ``Match.step`` (a batch of one)."""
     match = Match(scenario, seed=0)
@@ -128,6 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     scenario = load_scenario(args.scenario) if args.scenario else idle_scenario()
     load = os.getloadavg()[0]
     keeping = bookkeeping_us(scenario, args.size, args.ticks * 5, args.repeat)
+    stubs = stubs_us(scenario, args.size, args.ticks * 5, args.repeat)
     keeping_one = single_bookkeeping_us(scenario, args.ticks * 50, args.repeat)
     batch_us, singles_us = played_us(scenario, args.size, args.ticks, args.repeat)
     out = {
@@ -136,6 +163,8 @@ def main(argv: list[str] | None = None) -> int:
         "size": args.size,
         "ticks": args.ticks,
         "bookkeeping_us_per_slot_tick": round(keeping, 3),
+        "stubs_us_per_slot_tick": round(stubs, 3),
+        "bookkeeping_less_stubs_us_per_slot_tick": round(keeping - stubs, 3),
         "bookkeeping_us_per_tick_single": round(keeping_one, 3),
         "batch_us_per_slot_tick": round(batch_us, 1),
         "singles_us_per_slot_tick": round(singles_us, 1),
