@@ -2,6 +2,9 @@
 
 - ``gymnasium.make("mirosot_sim.envs:MiroSot-v0", scenario=..., ...)``: one team acts
   (:class:`~mirosot_sim.envs.gym_env.MiroSotEnv`); importing this package registers the id.
+- ``gymnasium.make_vec("mirosot_sim.envs:MiroSot-v0", num_envs=B, vectorization_mode=
+  "vector_entry_point", ...)``: B matches in one process as one native vector env
+  (:class:`~mirosot_sim.envs.vector.MiroSotVectorEnv`).
 - :func:`parallel_env` (``ParallelEnv``, robots as agents, both teams by default) and :func:`env`
   (its AEC form).
 
@@ -28,13 +31,25 @@ except ModuleNotFoundError as exc:  # pragma: no cover - the extra is missing
     ) from None
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="mirosot_sim.envs.gym_env:MiroSotEnv")
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="mirosot_sim.envs.gym_env:MiroSotEnv",
+        vector_entry_point="mirosot_sim.envs.vector:MiroSotVectorEnv",
+    )
 
-__all__ = ["ENV_ID", "MiroSotEnv", "MiroSotParallelEnv", "env", "parallel_env"]
+__all__ = [
+    "ENV_ID",
+    "MiroSotEnv",
+    "MiroSotParallelEnv",
+    "MiroSotVectorEnv",
+    "env",
+    "parallel_env",
+]
 
 _LAZY = {
     "MiroSotEnv": "mirosot_sim.envs.gym_env",
     "MiroSotParallelEnv": "mirosot_sim.envs.parallel",
+    "MiroSotVectorEnv": "mirosot_sim.envs.vector",
     "parallel_env": "mirosot_sim.envs.parallel",
     "env": "mirosot_sim.envs.parallel",
 }
