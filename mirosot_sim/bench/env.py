@@ -18,6 +18,9 @@ kick-off of a full default-config match (vision, every rule; reset at each goal)
   (``--psim-python PATH``, e.g. a virtual environment's ``bin/python``) or given as a figure
   (``--psim-steps-per-s``). The floors are 1.5x pSim's steps per second with idle opponents and
   1.0x with the default team.
+- ``--vector B [B ...]``: the native vector env at those batch sizes instead, with the single
+  env and pSim in the same run (:mod:`~mirosot_sim.bench.env_vector`); ``--stages`` then times
+  the batch's stages per env-step.
 - ``--stages``: ``--runs`` more runs of each (the quickest kept), actions drawn ahead, with
   every stage of the tick timed (:mod:`~mirosot_sim.bench.stages`) and the env's own share
   (``env``: the action's decoding, the observation, the reward and the info, over
@@ -87,7 +90,24 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--psim-python", help="a Python with pSim installed, to measure it here")
     p.add_argument("--psim-steps-per-s", type=float, help="pSim's figure, measured elsewhere")
     p.add_argument("--stages", action="store_true", help="also time each stage of a step")
+    p.add_argument(
+        "--vector",
+        type=_batch_size,
+        nargs="+",
+        metavar="B",
+        help="measure the vector env at these batch sizes instead (e.g. --vector 1 8 64)",
+    )
     return p.parse_args(argv)
+
+
+def _batch_size(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"a batch size is a whole number >= 1, not {text!r}")
+    return value
 
 
 def prepared(opponent: str, seconds: float, seed: int) -> tuple[MiroSotEnv, list[np.ndarray]]:
@@ -203,6 +223,15 @@ def main(argv: list[str] | None = None) -> int:
     out: dict[str, Any] = {"benchmark": "env", "env": "MiroSot-v0", "action": "wheels"}
     out.update(frame_skip=1, camera_rate_hz=CAMERA_RATE_HZ, seconds_per_run=args.seconds)
     out["runs"] = args.runs
+    if args.vector:
+        from mirosot_sim.bench import env_vector
+
+        out["vector"] = vector = env_vector.main(args)
+        if "psim_steps_per_s" in vector:
+            out["psim_steps_per_s"] = vector.pop("psim_steps_per_s")
+        out["python"] = platform.python_version()
+        print(json.dumps(out))
+        return 0
     psim = args.psim_steps_per_s
     measures: dict[str, Callable[[], float]] = {}
     for opponent in FLOORS_VS_PSIM:

@@ -117,6 +117,19 @@ class ActionCodec:
             if skip is None or rid not in skip
         }
 
+    def decode_wheels_rows(self, actions: npt.NDArray[np.float64]) -> list[dict[str, Command]]:
+        """``wheels`` commands of many vectors at once: ``actions`` (k, size) float64, finite
+        (the caller checked them), each row as :meth:`decode` would decode it (the same clip,
+        the same products, in numpy over the whole array)."""
+        speeds = np.clip(actions, -1.0, 1.0)
+        speeds *= self.wheel_mps
+        robots, new = self.robots, _new_wheel_speeds
+        out: list[dict[str, Command]] = []
+        for row in speeds.tolist():
+            it = iter(row)
+            out.append(dict(zip(robots, map(new, it, it), strict=True)))
+        return out
+
     def decode(
         self, action: npt.ArrayLike, robots: Sequence[str] | None = None
     ) -> dict[str, Command]:

@@ -31,6 +31,8 @@ Float32Array = npt.NDArray[np.float32]
 BoolArray = npt.NDArray[np.bool_]
 IndexArray = npt.NDArray[np.intp]
 Rows = IndexArray | slice
+#: Every row (a slot index is an array of rows, this the whole batch).
+ALL = slice(None)
 _ONE = np.array(1.0, dtype=np.float32)
 _MINUS_ONE = np.array(-1.0, dtype=np.float32)
 
@@ -60,10 +62,12 @@ class FieldStateBatch:
         robot_velocity: FloatArray,
         rotated: BoolArray | None = None,
     ) -> None:
-        """Rows ``rows`` from (k, 2), (k, 2), (k, N, 3), (k, N, 3) arrays; ``rotated``: (k,)
-        which are in the away frame (turned back to the field frame as FieldState does)."""
+        """Rows ``rows`` (``slice(None)``: all) from (k, 2), (k, 2), (k, N, 3) or (k, 3N),
+        (k, N, 3) or (k, 3N) arrays; ``rotated``: (k,) which are in the away frame (turned back
+        to the field frame as FieldState does)."""
         k = ball_position.shape[0]
-        part = np.empty((k, self.vector.shape[1]))
+        every = isinstance(rows, slice) and rows == slice(None)
+        part = self.vector if every else np.empty((k, self.vector.shape[1]))
         part[:, 0:2] = ball_position
         part[:, 2:BALL_SIZE] = ball_velocity
         part[:, self._pose] = robot_pose.reshape(k, -1)
@@ -73,20 +77,37 @@ class FieldStateBatch:
         np.cos(heading, out=part[:, self._cos])
         if rotated is not None and rotated.any():
             part *= self._factors[rotated.astype(np.intp)]
-        self.vector[rows] = part
+        if not every:
+            self.vector[rows] = part
 
 
-def observe(
-    state: FieldStateBatch, layout: Layout, frame_is_home: BoolArray, rows: Rows = slice(None)
-) -> Float32Array:
-    """The observations of ``rows`` (k, size), each as ``layout.observe`` of that row's state in
-    a frame that is the field frame where ``frame_is_home`` (k,) is true."""
-    raw = state.vector[rows].take(layout.index, axis=1)
-    scales = np.stack((layout.scale_away, layout.scale_home))
-    raw *= scales[frame_is_home.astype(np.intp)]
-    out = raw.astype(np.float32)
-    np.clip(out, _MINUS_ONE, _ONE, out=out)
-    return out
+class LayoutBatch:
+    """A :class:`~mirosot_sim.envs.layout.Layout` cut from every row of a
+    :class:`FieldStateBatch` at once."""
+
+    def __init__(self, layout: Layout) -> None:
+        self.layout = layout
+        self.index = layout.index
+        self.size = layout.size
+        self._home = layout.scale_home
+        self._scales = np.stack((layout.scale_away, layout.scale_home))
+
+    def observe(
+        self, state: FieldStateBatch, frame_is_home: BoolArray, rows: Rows = ALL
+    ) -> Float32Array:
+        """The observations of ``rows`` (k, size), each ``layout.observe`` of that row's state
+        in a frame that is the field frame where ``frame_is_home`` (k,) is true."""
+        vector = state.vector
+        raw = (vector if isinstance(rows, slice) else vector[rows]).take(self.index, axis=1)
+        if isinstance(rows, slice) and rows != ALL:
+            raw = raw[rows]
+        if frame_is_home.all():
+            raw *= self._home
+        else:
+            raw *= self._scales[frame_is_home.astype(np.intp)]
+        out = raw.astype(np.float32)
+        np.clip(out, _MINUS_ONE, _ONE, out=out)
+        return out
 
 
 def hypot(dx: FloatArray, dy: FloatArray) -> FloatArray:

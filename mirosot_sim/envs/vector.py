@@ -29,9 +29,10 @@ from __future__ import annotations
 
 import math
 import numbers
+import operator
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import gymnasium as gym
 import numpy as np
@@ -42,7 +43,7 @@ from gymnasium.vector.utils import batch_space
 
 from mirosot_sim.envs import layout as obs_layout
 from mirosot_sim.envs.actions import ActionCodec
-from mirosot_sim.envs.batched import FieldStateBatch, RewardBatch, observe
+from mirosot_sim.envs.batched import ALL, FieldStateBatch, LayoutBatch, RewardBatch
 from mirosot_sim.envs.gym_env import MATCH_SEEDS
 from mirosot_sim.envs.rendering import check_render_mode
 from mirosot_sim.envs.rewards import TERMS
@@ -63,6 +64,10 @@ from mirosot_sim.strategy.commands import Command
 from mirosot_sim.teams import AWAY, HOME, team_of
 from mirosot_sim.vision import Estimate
 
+_FLOATS = (np.dtype(np.float32), np.dtype(np.float64))
+#: From this many sub-envs a ``wheels`` batch is decoded in one pass (fewer: row by row, which
+#: costs less there; both give the same commands, a test pins it).
+_WHOLE_BATCH_DECODE = 8
 #: ``opponent`` for self-play: both teams' actions come from the agent.
 SELF_PLAY = "agent"
 BoolArray = npt.NDArray[np.bool_]
@@ -116,7 +121,9 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         self.num_envs = int(num_envs)
         self.size = size = self.num_envs // len(self.teams)  # matches
         self.robot_ids = robot_ids = self.scenario.robot_ids
-        team_robots = {t: [r for r in robot_ids if team_of(r) == t] for t in TEAMS}
+        team_robots: dict[str, list[str]] = {
+            str(t): [r for r in robot_ids if team_of(r) == t] for t in TEAMS
+        }
         for t in self.teams:
             if not team_robots[t]:
                 raise ValueError(f"the scenario has no {t} robots to act")
@@ -126,40 +133,43 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 f"got {len(team_robots[HOME])} home and {len(team_robots[AWAY])} away"
             )
         self.team = self.teams[0]
-        self.layouts = {t: obs_layout.layout(cfg, robot_ids, t) for t in self.teams}
+        self.layouts = {t: LayoutBatch(obs_layout.layout(cfg, robot_ids, t)) for t in self.teams}
         self.codecs = [
             {t: ActionCodec(opts.action, cfg, team_robots[t]) for t in self.teams}
             for _ in range(size)
         ]
         self.rewards = {t: RewardBatch(t, cfg, robot_ids, opts.weights, size) for t in self.teams}
         codec = self.codecs[0][self.team] if size else ActionCodec(opts.action, cfg, [])
+        self._action_size = codec.size
         self.single_action_space = ActionBox(-1.0, 1.0, (codec.size,), np.float32)
         lay = self.layouts[self.team]
         self.single_observation_space = gym.spaces.Box(-1.0, 1.0, (lay.size,), np.float32)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        # the batched Box (batch_space's bounds), sampled as cheaply as the single env's
+        self.action_space = ActionBox(-1.0, 1.0, (self.num_envs, codec.size), np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.observation_labels = obs_layout.labels(robot_ids, lay.rows.tolist())
+        self.observation_labels = obs_layout.labels(robot_ids, lay.layout.rows.tolist())
         self.render_mode = render_mode
         self._render_width_px = render_width_px
         self._renderer: Any = None
         rate = cfg.physics.camera_rate_hz
         self.metadata = {**type(self).metadata, "render_fps": rate / opts.frame_skip}
         self.tick_s = 1.0 / rate
-        # sub-env j is match _match_of[j]'s team _team_of[j]
-        self._match_of = np.arange(self.num_envs) // len(self.teams)
         self._team_rows = {t: slice(k, None, len(self.teams)) for k, t in enumerate(self.teams)}
         self.batch: MatchBatch | None = None
         self.state = FieldStateBatch(size, len(robot_ids))
-        self.frame_is_home = {t: np.ones(size, dtype=bool) for t in TEAMS}
+        self.frame_is_home: dict[str, BoolArray] = {
+            str(t): np.ones(size, dtype=bool) for t in TEAMS
+        }
         self._rngs: list[np.random.Generator | None] = [None] * size
         self._rng_seeds: list[int | None] = [None] * size
         self._events: list[list[Event]] = [[] for _ in range(size)]
+        self._goals = np.zeros((size, len(TEAMS)), dtype=np.int64)  # the score, home and away
         self._obs = np.zeros((self.num_envs, lay.size), dtype=np.float32)
         self._needs_truth = any(r.needs_truth for r in self.rewards.values())
 
     # --- seeds --------------------------------------------------------------------------------
     @property
-    def np_random_seed(self) -> tuple[int | None, ...]:
+    def np_random_seeds(self) -> tuple[int | None, ...]:
         """Each match's generator's seed (as a single env's ``np_random_seed``)."""
         return tuple(self._rng_seeds)
 
@@ -168,7 +178,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         if seed is None:
             seeds: list[Any] = [None] * self.num_envs
         elif _whole(seed):
-            seeds = [int(seed) + i for i in range(self.num_envs)]  # type: ignore[call-overload]
+            start = operator.index(seed)  # type: ignore[arg-type]
+            seeds = [start + i for i in range(self.num_envs)]
         elif isinstance(seed, Sequence) and not isinstance(seed, str | bytes):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
@@ -210,8 +221,12 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             reset[:] = True  # the first reset starts every match
         rows = np.flatnonzero(reset)
         self._reset_matches(rows)
-        self._observe(rows)
-        return self._obs.copy(), self._infos(rows)
+        if len(rows) == self.size:
+            self._obs = self._observe(ALL)
+        else:  # the other sub-envs keep theirs (a fresh array: the last one was handed out)
+            self._obs = self._obs.copy()
+            self._observe(rows, self._obs)
+        return self._obs, self._infos(rows)
 
     def _reset_mask(self, mask: Any) -> BoolArray:
         if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
@@ -248,6 +263,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             for codec in self.codecs[b].values():
                 codec.reset()
         self._frames(rows)
+        self._score(rows)
         matches = self.batch.matches
         for t, reward in self.rewards.items():
             reward.begin_step(rows)
@@ -260,103 +276,152 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        batch = self.batch
-        if batch is None:
+        if self.batch is None:
             raise RuntimeError("call reset() before step()")
-        given = self._decode(actions)
-        opts, size, teams = self.opts, self.size, self.teams
+        given = self._decode(actions)  # every sub-env's checks before any physics
+        terminated, truncated = self._play(given)
+        self._read(ALL)
+        self._obs = self._observe(ALL)
+        rewards = np.zeros(self.num_envs)
+        for t, reward in self.rewards.items():
+            rewards[self._team_rows[t]] = reward.reward()
+        n_teams = len(self.teams)
+        done = terminated | truncated
+        final: dict[str, Any] = {}
+        if done.any():  # SAME_STEP: the last observation and info, then the next episode
+            for j in np.flatnonzero(np.repeat(done, n_teams)).tolist():
+                last = {"final_obs": self._obs[j].copy(), "final_info": self._info(j)}
+                final = self._add_info(final, last, j)
+            ended = np.flatnonzero(done)
+            self._reset_matches(ended)
+            self._observe(ended, self._obs)
+        infos = self._infos(ALL)
+        infos.update(final)
+        return (
+            self._obs,
+            rewards,
+            np.repeat(terminated, n_teams),
+            np.repeat(truncated, n_teams),
+            infos,
+        )
+
+    def _play(self, given: list[dict[str, Command]]) -> tuple[BoolArray, BoolArray]:
+        """``frame_skip`` ticks of the batch, the commands given at the first; a match whose
+        episode ends is not stepped further. Returns which terminated and which truncated."""
+        batch = self.batch
+        assert batch is not None
+        size, frame_skip = self.size, self.opts.frame_skip
         for reward in self.rewards.values():
             reward.begin_step()
         terminated = np.zeros(size, dtype=bool)
         truncated = np.zeros(size, dtype=bool)
         active = np.ones(size, dtype=bool)
-        events: list[list[Event]] = [[] for _ in range(size)]
-        limit = opts.max_episode_s
-        cut = None if limit is None else limit - 0.5 * self.tick_s
-        for tick in range(opts.frame_skip):
-            commands = [
-                self._commands(b, given[b] if tick == 0 else None) if active[b] else None
-                for b in range(size)
-            ]
-            steps = batch.step(commands, active.tolist())
+        self._events = [[] for _ in range(size)]
+        held = self.opts.action == "velocity"  # its targets are shaped again every tick
+        for tick in range(frame_skip):
+            commands: list[Mapping[str, Command] | None]
+            if not held:  # the given commands stand (they are not shaped again)
+                commands = list(given) if tick == 0 else [None] * size
+            else:
+                commands = [
+                    self._commands(b, given[b] if tick == 0 else None) if active[b] else None
+                    for b in range(size)
+                ]
             rows = np.flatnonzero(active)
-            placed = np.zeros(len(rows), dtype=bool)
-            ticked_any = []
-            for k, b in enumerate(rows.tolist()):
-                step = steps[b]
-                assert step is not None
-                ticked = step.events
-                goal = False
-                if ticked:  # usually none
-                    placed[k] = any(e.kind in PLACEMENTS for e in ticked)
-                    goal = opts.end_on_goal and any(e.kind == EventKind.GOAL for e in ticked)
-                    events[b].extend(ticked)
-                    ticked_any.append(b)
-                    if placed[k]:
-                        for codec in self.codecs[b].values():
-                            codec.reset(forget=False)
-                    for reward in self.rewards.values():
-                        reward.events(b, ticked)
-                if step.done or goal:
-                    terminated[b] = True
-                    active[b] = False
-                elif cut is not None and step.t_s >= cut:
-                    truncated[b] = True
-                    active[b] = False
-            if ticked_any:
-                self._frames(np.array(ticked_any, dtype=np.intp))
+            steps = batch.step(commands, None if len(rows) == size else active.tolist())
+            placed = self._outcomes(steps, rows, active, terminated, truncated)
             if self._needs_truth:
-                ball, pose, wheels = _truth([steps[b].snapshot for b in rows.tolist()])  # type: ignore[union-attr]
+                ball, pose, wheels = _truth([steps[b] for b in rows.tolist()])
                 for t, reward in self.rewards.items():
                     if reward.needs_truth:
                         frames = self.frame_is_home[t][rows]
                         reward.tick(rows, ball, pose, wheels, placed, frames)
             if not active.any():
                 break
-        self._events = events
-        every = np.arange(size)
-        self._read(every)
-        self._observe(every)
-        rewards = np.zeros(self.num_envs)
-        for t, reward in self.rewards.items():
-            rewards[self._team_rows[t]] = reward.reward()
-        infos = self._infos(every)
-        done = terminated | truncated
-        sub_terminated = np.repeat(terminated, len(teams))
-        sub_truncated = np.repeat(truncated, len(teams))
-        if done.any():
-            ended = np.flatnonzero(done)
-            final: dict[str, Any] = {}
-            for j in np.flatnonzero(np.repeat(done, len(teams))).tolist():
-                final = self._add_info(
-                    final,
-                    {"final_obs": self._obs[j].copy(), "final_info": self._info(j)},
-                    j,
-                )
-            self._reset_matches(ended)
-            self._observe(ended)
-            infos = self._infos(every)
-            infos.update(final)
-        return self._obs.copy(), rewards, sub_terminated, sub_truncated, infos
+        return terminated, truncated
+
+    def _outcomes(
+        self,
+        steps: Sequence[Step | None],
+        rows: npt.NDArray[np.intp],
+        active: BoolArray,
+        terminated: BoolArray,
+        truncated: BoolArray,
+    ) -> BoolArray:
+        """A tick's events and episode ends of the matches ``rows`` (``active``, ``terminated``
+        and ``truncated`` updated); returns which of them the referee placed."""
+        opts = self.opts
+        limit = opts.max_episode_s
+        cut = math.inf if limit is None else limit - 0.5 * self.tick_s
+        placed = np.zeros(len(rows), dtype=bool)
+        ticked_any = []
+        for k, b in enumerate(rows.tolist()):
+            step = steps[b]
+            assert step is not None
+            ticked = step.events
+            goal = False
+            if ticked:  # usually none
+                placed[k] = any(e.kind in PLACEMENTS for e in ticked)
+                goal = opts.end_on_goal and any(e.kind == EventKind.GOAL for e in ticked)
+                self._events[b].extend(ticked)
+                ticked_any.append(b)
+                if placed[k]:
+                    for codec in self.codecs[b].values():
+                        codec.reset(forget=False)
+                for reward in self.rewards.values():
+                    reward.events(b, ticked)
+            if step.done or goal:
+                terminated[b] = True
+                active[b] = False
+            elif step.t_s >= cut:
+                truncated[b] = True
+                active[b] = False
+        if ticked_any:
+            changed = np.array(ticked_any, dtype=np.intp)
+            self._frames(changed)
+            self._score(changed)
+        return placed
 
     def _decode(self, actions: Any) -> list[dict[str, Command]]:
-        """Every sub-env's commands, by match (the single env's checks, naming the sub-env)."""
-        given = np.asarray(actions) if not isinstance(actions, np.ndarray) else actions
-        n = self.num_envs
+        """Every sub-env's commands, by match (the single env's checks, naming the sub-env):
+        a float ``wheels`` batch in one pass over the array, anything else row by row."""
+        given = actions if isinstance(actions, np.ndarray) else np.asarray(actions)
+        n, teams = self.num_envs, self.teams
         if given.ndim == 0 or given.shape[0] != n:
             raise ValueError(
                 f"actions must have one row per sub-env: shape ({n}, "
-                f"{self.single_action_space.shape[0]}), got shape {given.shape}"
+                f"{self._action_size}), got shape {given.shape}"
             )
-        out: list[dict[str, Command]] = [{} for _ in range(self.size)]
-        teams = self.teams
+        out: list[dict[str, Command]]
+        if (
+            self.opts.action == "wheels"
+            and n >= _WHOLE_BATCH_DECODE
+            and given.dtype in _FLOATS
+            and given.shape == (n, self._action_size)
+        ):
+            values = given.astype(np.float64)
+            nan = np.isnan(values).any(axis=1)
+            if nan.any():
+                self._refuse(int(np.flatnonzero(nan)[0]), "a wheels action has NaN entries")
+            codecs = self.codecs[0]
+            out = codecs[teams[0]].decode_wheels_rows(values[:: len(teams)])
+            for k in range(1, len(teams)):
+                rows = codecs[teams[k]].decode_wheels_rows(values[k :: len(teams)])
+                for mine, theirs in zip(out, rows, strict=True):
+                    mine.update(theirs)
+            return out
+        out = [{} for _ in range(self.size)]
         for j in range(n):
             b, t = divmod(j, len(teams))
             try:
                 out[b].update(self.codecs[b][teams[t]].decode(given[j]))
             except ValueError as exc:
-                raise ValueError(f"sub-env {j} (match {b}, {teams[t]}): {exc}") from None
+                self._refuse(j, str(exc))
         return out
+
+    def _refuse(self, j: int, problem: str) -> NoReturn:
+        b, t = divmod(j, len(self.teams))
+        raise ValueError(f"sub-env {j} (match {b}, {self.teams[t]}): {problem}")
 
     def _commands(
         self, b: int, given: Mapping[str, Command] | None
@@ -380,36 +445,68 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             for b in rows.tolist():
                 frames[b] = matches[b].frame_of(team) == HOME
 
-    def _read(self, rows: npt.NDArray[np.intp]) -> None:
-        """The state rows ``rows`` of the next observations are cut from (estimate or truth)."""
+    def _score(self, rows: npt.NDArray[np.intp]) -> None:
+        """The score of matches ``rows`` (read at a reset and after events)."""
         assert self.batch is not None
         matches = self.batch.matches
-        sources: list[Estimate] | list[Snapshot]
-        if self.opts.observation == "estimate":
-            sources = [matches[b].estimate for b in rows.tolist()]
-            rotated = np.array([s.frame != HOME for s in sources], dtype=bool)
-        else:
-            sources = [matches[b].snapshot for b in rows.tolist()]
-            rotated = None
-        if not sources:
+        for b in rows.tolist():
+            referee = matches[b].referee
+            self._goals[b] = [referee.goals(side) for side in TEAMS]
+
+    def _read(self, rows: npt.NDArray[np.intp] | slice) -> None:
+        """The state rows ``rows`` (``ALL``: every match) of the next observations are cut from
+        (the estimate or the truth)."""
+        assert self.batch is not None
+        matches = self.batch.matches
+        chosen = matches if isinstance(rows, slice) else [matches[b] for b in rows.tolist()]
+        if not chosen:
             return
+        sources: list[Estimate] | list[Snapshot]
+        rotated: BoolArray | None = None
+        if self.opts.observation == "estimate":
+            estimates = [m.estimate for m in chosen]
+            if any(e.frame != HOME for e in estimates):
+                rotated = np.array([e.frame != HOME for e in estimates], dtype=np.bool_)
+            sources = estimates
+        else:
+            sources = [m.snapshot for m in chosen]
+        k = len(sources)
+        join = np.concatenate
         self.state.fill(
             rows,
-            np.stack([s.ball_position for s in sources]),
-            np.stack([s.ball_velocity for s in sources]),
-            np.stack([s.robot_pose for s in sources]),
-            np.stack([s.robot_velocity for s in sources]),
+            join([s.ball_position for s in sources]).reshape(k, 2),
+            join([s.ball_velocity for s in sources]).reshape(k, 2),
+            join([s.robot_pose for s in sources]).reshape(k, -1),
+            join([s.robot_velocity for s in sources]).reshape(k, -1),
             rotated,
         )
 
-    def _observe(self, rows: npt.NDArray[np.intp]) -> None:
-        if not len(rows):
-            return
-        n_teams = len(self.teams)
-        for k, t in enumerate(self.teams):
-            self._obs[rows * n_teams + k] = observe(
-                self.state, self.layouts[t], self.frame_is_home[t][rows], rows
-            )
+    def _observe(
+        self, rows: npt.NDArray[np.intp] | slice, into: npt.NDArray[np.float32] | None = None
+    ) -> npt.NDArray[np.float32]:
+        """The observations of the sub-envs of matches ``rows`` (``ALL``: a fresh (num_envs, L)
+        array), written into ``into`` when given."""
+        teams = self.teams
+        if len(teams) == 1:
+            t = teams[0]
+            obs = self.layouts[t].observe(self.state, self.frame_is_home[t][rows], rows)
+            if into is None:
+                return obs
+            into[rows] = obs
+            return into
+        n_teams = len(teams)
+        out = (
+            into
+            if into is not None
+            else np.empty((self.num_envs, self.layouts[HOME].size), np.float32)
+        )
+        for k, t in enumerate(teams):
+            obs = self.layouts[t].observe(self.state, self.frame_is_home[t][rows], rows)
+            if isinstance(rows, slice):
+                out[k::n_teams] = obs
+            else:
+                out[rows * n_teams + k] = obs
+        return out
 
     # --- info ---------------------------------------------------------------------------------
     def _info(self, j: int) -> dict[str, Any]:
@@ -429,35 +526,63 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             ),
         }
 
-    def _infos(self, rows: npt.NDArray[np.intp]) -> dict[str, Any]:
-        """The batched info of the sub-envs of matches ``rows``, as Gymnasium's vector envs
-        batch the single env's (arrays over the sub-envs, a ``_key`` mask beside each key)."""
+    def _infos(self, rows: npt.NDArray[np.intp] | slice) -> dict[str, Any]:
+        """The batched info of the sub-envs of matches ``rows`` (``ALL``: every one), as
+        Gymnasium's vector envs batch the single env's: arrays over the sub-envs, a ``_key``
+        mask beside each key."""
         assert self.batch is not None
         n, teams, matches = self.num_envs, self.teams, self.batch.matches
         n_teams = len(teams)
-        subs = (rows[:, None] * n_teams + np.arange(n_teams)).ravel()
-        mask = np.zeros(n, dtype=bool)
-        mask[subs] = True
-        per_sub = np.repeat(rows, n_teams)
+        every = isinstance(rows, slice)
+        picked = list(range(self.size)) if every else rows.tolist()  # type: ignore[union-attr]
+        chosen = matches if every else [matches[b] for b in picked]
+        if every:
+            subs: Any = ALL
+            mask = np.ones(n, dtype=bool)
+        else:
+            subs = (np.asarray(rows)[:, None] * n_teams + np.arange(n_teams)).ravel()
+            mask = np.zeros(n, dtype=bool)
+            mask[subs] = True
+
+        def spread(values: npt.NDArray[Any]) -> npt.NDArray[Any]:
+            """Per match (k,) -> per sub-env (n,), zeros where not given."""
+            per_sub = values if n_teams == 1 else np.repeat(values, n_teams)
+            if every:
+                return per_sub
+            out = np.zeros(n, dtype=values.dtype)
+            out[subs] = per_sub
+            return out
+
         score: dict[str, Any] = {}
-        for side in TEAMS:
-            goals = np.zeros(n, dtype=np.int64)
-            goals[subs] = [matches[b].referee.goals(side) for b in per_sub.tolist()]
-            score[side], score[f"_{side}"] = goals, mask.copy()
-        events = np.full(n, None, dtype=object)
-        restart = np.full(n, None, dtype=object)
-        t_s = np.zeros(n)
-        for j, b in zip(subs.tolist(), per_sub.tolist(), strict=True):
-            ev = self._events[b]
-            events[j] = [e.to_dict() for e in ev] if ev else []
-            restart[j] = _restart(ev)
-            t_s[j] = matches[b].world.time_s
+        goals = self._goals if every else self._goals[rows]
+        for k, side in enumerate(TEAMS):
+            score[str(side)], score[f"_{side}"] = spread(goals[:, k]), mask.copy()
+        events = np.empty(n, dtype=object)  # None everywhere
+        restart = np.empty(n, dtype=object)
+        all_events = self._events
+        for j in range(n) if every else subs.tolist():
+            ev = all_events[j // n_teams]
+            if ev:
+                events[j] = [e.to_dict() for e in ev]
+                restart[j] = _restart(ev)
+            else:
+                events[j] = []
+        t_s = spread(np.array([m.world.time_s for m in chosen], dtype=np.float64))
+        if n_teams == 1:
+            values = self.rewards[teams[0]].terms
+            values = values.copy() if every else values[:, rows]
+        else:
+            both = np.stack([self.rewards[t].terms for t in teams], axis=2)  # (terms, B, teams)
+            values = both.reshape(len(TERMS), n) if every else both[:, rows].reshape(len(TERMS), -1)
         terms: dict[str, Any] = {}
         for k, name in enumerate(TERMS):
-            values = np.zeros(n)
-            for i, t in enumerate(teams):
-                values[rows * n_teams + i] = self.rewards[t].terms[k, rows]
-            terms[name], terms[f"_{name}"] = values, mask.copy()
+            if every:
+                terms[name] = values[k]
+            else:
+                column = np.zeros(n)
+                column[subs] = values[k]
+                terms[name] = column
+            terms[f"_{name}"] = mask.copy()
         return {
             "score": score,
             "_score": mask.copy(),
@@ -466,7 +591,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             "restart": restart,
             "_restart": mask.copy(),
             "t_s": t_s,
-            "_t_s": mask.copy(),
+            "_t_s": mask,
             "reward_terms": terms,
             "_reward_terms": mask.copy(),
         }
@@ -512,8 +637,13 @@ def tile(frames: Sequence[npt.NDArray[np.uint8]]) -> npt.NDArray[np.uint8]:
     return out
 
 
-def _truth(snaps: Sequence[Snapshot]) -> tuple[Any, Any, Any]:
-    """The (k, 2) ball positions, (k, N, 3) robot poses and (k, N, 2) wheel speeds."""
+def _truth(given: Sequence[Snapshot | Step | None]) -> tuple[Any, Any, Any]:
+    """The (k, 2) ball positions, (k, N, 3) robot poses and (k, N, 2) wheel speeds of
+    snapshots (or of steps' snapshots)."""
+    snaps: list[Snapshot] = []
+    for g in given:
+        assert g is not None
+        snaps.append(g.snapshot if isinstance(g, Step) else g)
     return (
         np.stack([s.ball_position for s in snaps]),
         np.stack([s.robot_pose for s in snaps]),
