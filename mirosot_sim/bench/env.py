@@ -94,6 +94,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         "--vector",
         type=_batch_size,
         nargs="+",
+        action="extend",
         metavar="B",
         help="measure the vector env at these batch sizes instead (e.g. --vector 1 8 64)",
     )

@@ -76,3 +76,25 @@ def test_bench_env_bare_ticks_are_the_env_runs_ticks() -> None:
         runs.append((match.result().digest, match.seed, round(match.world.time_s, 6)))
     assert runs[0] == runs[1] == runs[2]
     assert runs[0][2] == pytest.approx(3.0 - 2.717, abs=1e-3)
+
+
+def test_bench_env_vector_reports_each_batch_size_floors_and_stages(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    args = ["--seconds", "0.1", "--runs", "1", "--psim-steps-per-s", "100", "--stages"]
+    assert bench_env.main([*args, "--vector", "1", "--vector", "2"]) == 0
+    vector = json.loads(capsys.readouterr().out)["vector"]
+    assert vector["sizes"] == [1, 2] and vector["pymunk"]["ceiling_steps_per_s"] > 0
+    for opponent in ("idle", "default"):
+        figures = vector[opponent]
+        single = figures["single_env_steps_per_s"]
+        one, two = figures["1"], figures["2"]
+        assert one["meets_single_env_floor"] == (one["steps_per_s"] >= single)
+        assert two["vs_psim"] == pytest.approx(two["steps_per_s"] / 100.0, abs=1e-3)
+        stages = two["stages_us_per_env_step"]
+        assert {"physics", "estimator", "decision", "env"} <= set(stages)
+        assert all(stages[k] > 0.0 for k in ("physics", "env"))
+        parts = sum(v for k, v in stages.items() if k != "total")
+        assert parts == pytest.approx(stages["total"], rel=1e-3, abs=0.1)
+    with pytest.raises(SystemExit):
+        bench_env.main(["--vector", "0"])

@@ -21,4 +21,4 @@ def test_the_documented_code_runs(k: int, monkeypatch: pytest.MonkeyPatch) -> No
 
 
 def test_there_are_examples() -> None:
-    assert len(BLOCKS) == 2 and os.path.exists(DOC)
+    assert len(BLOCKS) == 3 and os.path.exists(DOC)
