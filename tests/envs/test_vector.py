@@ -4,11 +4,18 @@ bad input, frames; the batched observation and decoding pinned to the single env
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils import seeding
 from gymnasium.utils.env_checker import data_equivalence
+from gymnasium.utils.passive_env_checker import (
+    check_action_space,
+    check_observation_space,
+    env_reset_passive_checker,
+)
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
@@ -82,7 +89,13 @@ def test_make_vec_gives_the_native_vector_env_with_the_single_env_spaces() -> No
     assert env.observation_labels == single.observation_labels
     # the registered id defaults to it too (Gymnasium prefers a vector entry point)
     assert isinstance(gym.make_vec(ENV_ID, num_envs=2, opponent="idle"), MiroSotVectorEnv)
-    obs, info = env.reset(seed=0)
+    with warnings.catch_warnings():  # Gymnasium's passive checks that apply to a vector env
+        warnings.simplefilter("error")
+        for space in (env.single_observation_space, env.observation_space):
+            check_observation_space(space)
+        for space in (env.single_action_space, env.action_space):
+            check_action_space(space)
+        obs, info = env_reset_passive_checker(env, seed=0)  # type: ignore[arg-type]
     assert obs in env.observation_space and info["_score"].all()
     obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
     assert obs in env.observation_space and reward.shape == terminated.shape == (3,)
@@ -98,9 +111,11 @@ def test_trajectories_equal_single_envs_bit_for_bit_across_goals_and_autoresets(
     assert ends >= 6 and goals >= 3  # crossed goals and autoresets, mid frame-skip too
 
 
-@pytest.mark.parametrize("num_envs", [1, 9])  # row by row, and the whole-batch decoding
-def test_trajectories_equal_single_envs_against_the_default_team(num_envs: int) -> None:
-    ends, _ = play_both(num_envs, 40, 2, opponent="default", max_episode_s=0.25, frame_skip=2)
+# row by row, the whole-batch decoding, the away team acting
+@pytest.mark.parametrize(("num_envs", "team"), [(1, "home"), (9, "home"), (2, "away")])
+def test_trajectories_equal_single_envs_against_the_default_team(num_envs: int, team: str) -> None:
+    kwargs = {"opponent": "default", "team": team, "max_episode_s": 0.25, "frame_skip": 2}
+    ends, _ = play_both(num_envs, 40, 2, **kwargs)
     assert ends >= num_envs
 
 
