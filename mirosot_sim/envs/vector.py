@@ -300,8 +300,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         return (
             self._obs,
             rewards,
-            np.repeat(terminated, n_teams),
-            np.repeat(truncated, n_teams),
+            terminated if n_teams == 1 else np.repeat(terminated, n_teams),
+            truncated if n_teams == 1 else np.repeat(truncated, n_teams),
             infos,
         )
 
@@ -470,6 +470,17 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             sources = estimates
         else:
             sources = [m.snapshot for m in chosen]
+        if len(sources) == 1:  # a batch of one: its arrays as they are (fill broadcasts them)
+            one = sources[0]
+            self.state.fill(
+                rows,
+                one.ball_position.reshape(1, 2),
+                one.ball_velocity.reshape(1, 2),
+                one.robot_pose.reshape(1, -1),
+                one.robot_velocity.reshape(1, -1),
+                rotated,
+            )
+            return
         k = len(sources)
         join = np.concatenate
         self.state.fill(
@@ -529,7 +540,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
     def _infos(self, rows: npt.NDArray[np.intp] | slice) -> dict[str, Any]:
         """The batched info of the sub-envs of matches ``rows`` (``ALL``: every one), as
         Gymnasium's vector envs batch the single env's: arrays over the sub-envs, a ``_key``
-        mask beside each key."""
+        mask beside each key (one array for every key: which sub-envs the info is of)."""
         assert self.batch is not None
         n, teams, matches = self.num_envs, self.teams, self.batch.matches
         n_teams = len(teams)
@@ -556,7 +567,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         score: dict[str, Any] = {}
         goals = self._goals if every else self._goals[rows]
         for k, side in enumerate(TEAMS):
-            score[str(side)], score[f"_{side}"] = spread(goals[:, k]), mask.copy()
+            score[str(side)], score[f"_{side}"] = spread(goals[:, k]), mask
         events = np.empty(n, dtype=object)  # None everywhere
         restart = np.empty(n, dtype=object)
         all_events = self._events
@@ -582,18 +593,18 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 column = np.zeros(n)
                 column[subs] = values[k]
                 terms[name] = column
-            terms[f"_{name}"] = mask.copy()
+            terms[f"_{name}"] = mask
         return {
             "score": score,
-            "_score": mask.copy(),
+            "_score": mask,
             "events": events,
-            "_events": mask.copy(),
+            "_events": mask,
             "restart": restart,
-            "_restart": mask.copy(),
+            "_restart": mask,
             "t_s": t_s,
             "_t_s": mask,
             "reward_terms": terms,
-            "_reward_terms": mask.copy(),
+            "_reward_terms": mask,
         }
 
     # --- frames -------------------------------------------------------------------------------
