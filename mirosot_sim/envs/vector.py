@@ -222,10 +222,10 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         rows = np.flatnonzero(reset)
         self._reset_matches(rows)
         if len(rows) == self.size:
-            self._obs = self._observe(ALL)
+            self._obs = self._observations(ALL)
         else:  # the other sub-envs keep theirs (a fresh array: the last one was handed out)
             self._obs = self._obs.copy()
-            self._observe(rows, self._obs)
+            self._observations(rows, self._obs)
         return self._obs, self._infos(rows)
 
     def _reset_mask(self, mask: Any) -> BoolArray:
@@ -281,7 +281,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         given = self._decode(actions)  # every sub-env's checks before any physics
         terminated, truncated = self._play(given)
         self._read(ALL)
-        self._obs = self._observe(ALL)
+        self._obs = self._observations(ALL)
         rewards = np.zeros(self.num_envs)
         for t, reward in self.rewards.items():
             rewards[self._team_rows[t]] = reward.reward()
@@ -294,7 +294,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 final = self._add_info(final, last, j)
             ended = np.flatnonzero(done)
             self._reset_matches(ended)
-            self._observe(ended, self._obs)
+            self._observations(ended, self._obs)
         infos = self._infos(ALL)
         infos.update(final)
         return (
@@ -492,7 +492,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             rotated,
         )
 
-    def _observe(
+    def _observations(
         self, rows: npt.NDArray[np.intp] | slice, into: npt.NDArray[np.float32] | None = None
     ) -> npt.NDArray[np.float32]:
         """The observations of the sub-envs of matches ``rows`` (``ALL``: a fresh (num_envs, L)
