@@ -205,27 +205,27 @@ def scenario_for(situation: Situation, config: Config, timeout_s: float) -> Scen
 
 
 class _ContactWatch:
-    """Steps a match's physics substep by substep (as ``World.step_tick`` does) and keeps the
-    truth at the robot's first touch of the ball and when the ball left the body."""
+    """Watches a match's physics substep by substep (:meth:`World.add_substep_hook`) and keeps
+    the truth just before the robot's first touch of the ball and when the ball left the body."""
 
     def __init__(self, match: Match) -> None:
-        self.world = match.world
-        self.touch: Any = None  # the snapshot of the substep of the first touch
+        self.world = world = match.world
+        self.touch: Any = None  # the snapshot just before the substep of the first touch
         self.left: Any = None  # ... and of the first substep after it with no contact
         self.touch_t_s = math.nan
-        match.world.step_tick = self.step_tick  # type: ignore[method-assign]
+        self._before = world.snapshot()  # the truth before the next substep
+        world.add_substep_hook(self._substep)
 
-    def step_tick(self) -> int:
-        world, goal = self.world, 0
-        for _ in range(world.substeps):
-            before = world.snapshot() if self.touch is None else None
-            side = world.step()
-            goal = goal or side
-            if self.touch is None and world.last_touch == ROBOT:
-                self.touch, self.touch_t_s = before, world.time_s
-            if self.touch is not None and self.left is None and world.ball.contacts == 0:
-                self.left = world.snapshot()
-        return goal
+    def _substep(self) -> None:
+        world = self.world
+        if self.touch is None:
+            if world.last_touch == ROBOT:
+                self.touch, self.touch_t_s = self._before, world.time_s
+            else:
+                self._before = world.snapshot()
+                return
+        if self.left is None and world.ball.contacts == 0:
+            self.left = world.snapshot()
 
 
 #: Fixed-point iterations of the minimum-time plan's meeting with a rolling ball.

@@ -27,7 +27,7 @@ cache carries over) in a slot, equal in every bit to a newly built lone world.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -74,6 +74,8 @@ class WorldBatch:
         #: What a substep loops over: each world's (slot, ball, ball row, field) and its step.
         self._pairs = [w._pair for w in self.worlds]
         self._moves = [w._move for w in self.worlds]
+        #: (slot, hook) of :meth:`add_substep_hook`, told after each substep of their slot.
+        self._substep_hooks: list[tuple[int, Callable[[], None]]] = []
 
     def renew(self, b: int) -> World:
         """A new world in slot ``b`` (a fresh Space; wheels at rest; start poses), equal in
@@ -81,8 +83,15 @@ class WorldBatch:
         world = World.__new__(World)
         world._build(self, b)
         self.worlds[b] = world
+        self._substep_hooks = [(s, h) for s, h in self._substep_hooks if s != b]
         self._pairs[b], self._moves[b] = world._pair, world._move
         return world
+
+    def add_substep_hook(self, b: int, hook: Callable[[], None]) -> None:
+        """Call ``hook()`` after every substep in which world ``b`` advances, with the world as
+        that substep left it (its state, ``steps``, ``last_touch``, the ball's contacts): for
+        instruments that watch inside a tick (``bench strikes``). Until slot ``b`` is renewed."""
+        self._substep_hooks.append((b, hook))
 
     def _slots(self, active: Sequence[bool] | None) -> tuple[int, ...] | None:
         """The active slots, or None when all are."""
@@ -102,6 +111,12 @@ class WorldBatch:
 
     def _advance(self, steps: int, slots: Sequence[int] | None) -> list[int]:
         """``steps`` substeps of the worlds in ``slots`` (None: all); goals per slot."""
+        if self._substep_hooks:
+            return self._advance_watched(steps, slots)
+        return self._advance_plain(steps, slots)
+
+    def _advance_plain(self, steps: int, slots: Sequence[int] | None) -> list[int]:
+        """:meth:`_advance` with no substep hook to tell."""
         size = self.size
         goals = [0] * size
         if slots is not None and not slots:
@@ -135,6 +150,19 @@ class WorldBatch:
             self.wheels.restore(saved)
         for world in worlds:
             world.steps += steps
+        return goals
+
+    def _advance_watched(self, steps: int, slots: Sequence[int] | None) -> list[int]:
+        """:meth:`_advance` one substep at a time, the hooks told after each (the same
+        calls in the same order: the same bits)."""
+        goals = [0] * self.size
+        chosen = range(self.size) if slots is None else slots
+        for _ in range(steps):
+            for b, side in enumerate(self._advance_plain(1, slots)):
+                goals[b] = goals[b] or side
+            for b, hook in list(self._substep_hooks):
+                if b in chosen:
+                    hook()
         return goals
 
     # --- observation -----------------------------------------------------------------------------

@@ -335,6 +335,12 @@ class World:
         entered first."""
         return self._batch._advance(steps, self._solo)[self._slot]
 
+    def add_substep_hook(self, hook: Callable[[], None]) -> None:
+        """Call ``hook()`` after each of this world's physics substeps, the world as that
+        substep left it (:meth:`WorldBatch.add_substep_hook`; ``bench strikes`` watches a
+        contact with it)."""
+        self._batch.add_substep_hook(self._slot, hook)
+
     @property
     def time_s(self) -> float:
         """Simulated time (s) since the world was built."""

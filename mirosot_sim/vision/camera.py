@@ -154,8 +154,11 @@ class Camera:
     def of_slot(cls, batch: CameraBatch, slot: int) -> Camera:
         """The camera of ``batch``'s slot ``slot`` (what ``CameraBatch.renew`` returns)."""
         camera = cls.__new__(cls)
-        camera._batch, camera._slot = batch, slot
+        camera._attach(batch, slot)
         return camera
+
+    def _attach(self, batch: CameraBatch, slot: int) -> None:
+        self._batch, self._slot = batch, slot
 
     @property
     def config(self) -> VisionConfig:

@@ -126,8 +126,11 @@ class Estimator:
     def of_slot(cls, batch: EstimatorBatch, slot: int) -> Estimator:
         """The estimator of ``batch``'s slot ``slot`` (what ``EstimatorBatch.renew`` returns)."""
         estimator = cls.__new__(cls)
-        estimator._batch, estimator._slot = batch, slot
+        estimator._attach(batch, slot)
         return estimator
+
+    def _attach(self, batch: EstimatorBatch, slot: int) -> None:
+        self._batch, self._slot = batch, slot
 
     @property
     def robot_ids(self) -> tuple[str, ...]:
