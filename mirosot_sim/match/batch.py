@@ -209,9 +209,8 @@ class MatchBatch:
             self._physics_and_after(playing, tell)
         return failed
 
-    @staticmethod
     def _before_physics(
-        matches: Sequence[Match], tell: Callable[[str], object]
+        self, matches: Sequence[Match], tell: Callable[[str], object]
     ) -> tuple[Sequence[Match], list[Failure]]:
         """Per slot: the script's commands due, the teams' decisions, the pilots' wheel
         set-points, the drive. Returns the slots that play on and those whose strategy failed."""
@@ -235,9 +234,16 @@ class MatchBatch:
         for k, m in enumerate(playing):
             wheels.append(m._wheel_targets(commands[k]))
         tell("drive")
-        for k, m in enumerate(playing):
-            left, right = wheels[k]
-            m.world.set_wheel_target_lists(left, right)
+        if len(playing) == self.size > 1:  # every world: one set of numpy calls, by slot
+            lefts: list[list[float]] = [[]] * self.size
+            rights: list[list[float]] = [[]] * self.size
+            for k, m in enumerate(playing):
+                lefts[m._slot], rights[m._slot] = wheels[k]
+            self.worlds.set_wheel_target_lists(lefts, rights)
+        else:
+            for k, m in enumerate(playing):
+                left, right = wheels[k]
+                m.world.set_wheel_target_lists(left, right)
         return playing, failed
 
     def _physics_and_after(self, playing: Sequence[Match], tell: Callable[[str], object]) -> None:

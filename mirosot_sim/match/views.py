@@ -10,6 +10,7 @@ makes what the constructor makes (:data:`team_view`; tests/match/test_lazy_views
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import fields
 from typing import NamedTuple
@@ -18,7 +19,7 @@ import numpy as np
 
 from mirosot_sim.config import Config
 from mirosot_sim.field import Field
-from mirosot_sim.geometry import mirrored_robot
+from mirosot_sim.geometry import TAU
 from mirosot_sim.physics.snapshot import FloatArray
 from mirosot_sim.strategy.base import RobotView, TeamView
 from mirosot_sim.teams import AWAY, HOME, team_of
@@ -80,6 +81,7 @@ class ViewBuilder:
         assert est is not None, "see() an estimate first"
         new = tuple.__new__  # RobotView(...) without its Python __new__
         in_home, in_away = HOME in frames, AWAY in frames
+        pi, tau = math.pi, TAU
         home_h: list[RobotView] = []  # home robots in the home frame, ...
         away_h: list[RobotView] = []
         home_a: list[RobotView] = []
@@ -92,8 +94,10 @@ class ViewBuilder:
                     new(RobotView, (rid, x, y, theta, vx, vy, omega))
                 )
             if in_away:
+                # mirrored_robot(rid, x, y, theta, vx, vy, omega) written out, wrap_angle too
+                # (the same operations in the same order; test_lazy_views pins them equal)
                 (home_a if is_home else away_a).append(
-                    new(RobotView, mirrored_robot(rid, x, y, theta, vx, vy, omega))
+                    new(RobotView, (rid, -x, -y, (theta + pi + pi) % tau - pi, -vx, -vy, omega))
                 )
         position, velocity = est.ball_position, est.ball_velocity  # read-only as a rule
         if position.flags.writeable or velocity.flags.writeable:

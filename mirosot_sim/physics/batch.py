@@ -27,6 +27,7 @@ cache carries over) in a slot, equal in every bit to a newly built lone world.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -101,6 +102,27 @@ class WorldBatch:
             raise ValueError(f"active must have {self.size} entries, got {len(active)}")
         slots = tuple(b for b, on in enumerate(active) if on)
         return None if len(slots) == self.size else slots
+
+    # --- commands --------------------------------------------------------------------------------
+    def set_wheel_target_lists(self, lefts: list[list[float]], rights: list[list[float]]) -> None:
+        """Every world's :meth:`World.set_wheel_target_lists` (``lefts[b]``, ``rights[b]``: world
+        ``b``'s set-points in m/s, robot order) in one set of numpy calls, the same bits in each
+        world. When a sum of them all is not finite, world after world, so the first world with
+        a set-point that is not finite is refused as it alone would be."""
+        if len(lefts) != self.size or len(rights) != self.size:
+            raise ValueError(f"wheel set-points: a batch of {self.size} needs {self.size} lists")
+        n = self._count
+        flat: list[float] = []
+        fits = True
+        for side in (lefts, rights):
+            for row in side:
+                fits = fits and len(row) == n
+                flat += row
+        if not fits or not math.isfinite(sum(flat)):
+            for world, left, right in zip(self.worlds, lefts, rights, strict=True):
+                world.set_wheel_target_lists(left, right)
+            return
+        self.wheels.set_all_wheel_target_rows(np.array(flat, dtype=np.float64).reshape(2, -1))
 
     # --- stepping --------------------------------------------------------------------------------
     def step_tick(self, active: Sequence[bool] | None = None) -> list[int]:

@@ -212,6 +212,10 @@ class WheelBank:
         m = self.motor  # set-points are clipped to the maximum speed, times (u_ff/w + K)
         self.max_target = m.max_speed_mps
         self.offset_gain = m.feed_forward_per_mps + m.loop_gain_per_mps
+        # set_all_wheel_target_rows's bounds and gains, (2, columns)
+        self._max_targets = np.full((2, columns), self.max_target)
+        self._min_targets = -self._max_targets
+        self._offset_gains = np.full((2, columns), self.offset_gain)
         self._e_theta = np.zeros(STATE_COLUMNS)
         self._e_theta[ANGLE] = 1.0
         self._e_theta[OMEGA] = self.dt
@@ -316,6 +320,17 @@ class WheelBank:
         return pre_step, post_step
 
     # --- per world --------------------------------------------------------------------------------
+    def set_all_wheel_target_rows(self, targets: FloatArray) -> None:
+        """Every world's speed-loop set-points at once from a (2, size * count) array (the left
+        set-points, then the right, world after world): what each world's
+        ``RobotFleet.set_wheel_target_rows`` does to its columns, elementwise, in one call."""
+        offset = self.z[_OFFSET, : self.columns]
+        self._clip(targets, self._min_targets, self._max_targets, out=offset)
+        np.multiply(offset, self._offset_gains, out=offset)
+        if self._any_direct:
+            for slot in np.flatnonzero(self.direct).tolist():
+                self.set_direct(slot, None)
+
     def columns_of(self, slot: int) -> slice:
         """World ``slot``'s columns of the work array."""
         return slice(slot * self.count, (slot + 1) * self.count)

@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import fields
 
+from mirosot_sim.geometry import mirrored_robot
 from mirosot_sim.match import views
 from mirosot_sim.match.loop import Match
 from mirosot_sim.strategy.base import TeamView
@@ -58,6 +59,8 @@ def test_the_rows_of_one_frame_are_those_of_both_built_at_once() -> None:
     home, away = both["home"], both["away"]
     assert len(home.home) == len(home.away) == 1
     assert away.home[0].x == -home.home[0].x and away.away[0].omega == home.away[0].omega
+    for mine, theirs in ((away.home, home.home), (away.away, home.away)):  # the written-out mirror
+        assert [tuple(r) for r in mine] == [mirrored_robot(*r) for r in theirs]
     assert away.ball_position.tolist() == (-home.ball_position).tolist()
     view = match.view("away")  # the strategy's view: its own robot, in its frame
     assert view.own == away.away and view.opponents == away.home

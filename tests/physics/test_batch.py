@@ -20,6 +20,7 @@ from mirosot_sim.config.schema import Config
 from mirosot_sim.physics import Snapshot, World
 from mirosot_sim.physics.batch import WorldBatch
 from mirosot_sim.physics.robot import WheelBank
+from mirosot_sim.physics.world import NonFiniteError
 
 CONFIG = default_config()
 FIELDS = (
@@ -268,3 +269,34 @@ def test_the_wheel_model_s_bits_do_not_depend_on_the_batch_size(robots: int) -> 
             assert r_one[0].tobytes() == r1[0].tobytes()
         assert rows_some[0].tobytes() == rows[picked[0]].tobytes()
         assert math.isfinite(float(np.add.reduce(rows, axis=None)))
+
+
+def test_the_batch_s_wheel_set_points_are_each_world_s_own() -> None:
+    """``WorldBatch.set_wheel_target_lists`` sets every world's as its own would, motor
+    commands overridden; a set-point that is not finite is refused naming its robot."""
+    size = 4
+    batch = WorldBatch(CONFIG, None, size)
+    lone = [World(CONFIG) for _ in range(size)]
+    n = len(batch.robot_ids)
+    rng = np.random.default_rng(7)
+    for tick in range(90):
+        if tick % 30 == 0:  # some worlds on motor commands, which the set-points end
+            u = rng.uniform(-1.0, 1.0, (n, 2))
+            for w in (batch.worlds[1], lone[1]):
+                w.set_motor_commands(u)
+        lefts = [rng.uniform(-3.0, 3.0, n).tolist() for _ in range(size)]
+        rights = [rng.uniform(-3.0, 3.0, n).tolist() for _ in range(size)]
+        if tick % 3:
+            batch.set_wheel_target_lists(lefts, rights)
+            for w, left, right in zip(lone, lefts, rights, strict=True):
+                w.set_wheel_target_lists(left, right)
+        batch.step_tick()
+        for b in range(size):
+            lone[b].step_tick()
+            assert _same(batch.worlds[b].snapshot(), lone[b].snapshot()), (tick, b)
+    lefts = [[0.5] * n for _ in range(size)]
+    lefts[2][1] = math.nan
+    with pytest.raises(NonFiniteError, match=batch.robot_ids[1]):
+        batch.set_wheel_target_lists(lefts, [[0.5] * n for _ in range(size)])
+    with pytest.raises(ValueError, match="needs 4"):
+        batch.set_wheel_target_lists(lefts[:3], lefts[:3])
