@@ -11,6 +11,10 @@ import numpy as np
 from mirosot_sim.strategy.base import TeamView
 from mirosot_sim.strategy.commands import Command, Hold
 
+#: The one ``Hold`` the idle teams give (commands are frozen: one serves every robot and tick,
+#: and a pilot given the command it holds already has nothing to change).
+HOLD = Hold()
+
 
 class IdleStrategy:
     """Every robot holds still, all match long."""
@@ -19,7 +23,7 @@ class IdleStrategy:
         self.team = team
 
     def decide(self, view: TeamView) -> Mapping[str, Command]:
-        return {r.id: Hold() for r in view.own}
+        return {r.id: HOLD for r in view.own}
 
 
 class ScriptedStrategy(IdleStrategy):
