@@ -5,7 +5,8 @@ A batch has ``size`` slots, each a full :class:`~mirosot_sim.match.loop.Match` w
 the phases of the match loop (docs/design.md, "Many matches in one process"):
 
 - before physics, per slot: the script's commands due, the teams' decisions, the pilots (wheel
-  speed set-points, m/s), the drive (the set-points to the world);
+  speed set-points, m/s), the drive (the set-points to the worlds: once over the batch when
+  every slot plays, :meth:`WorldBatch.set_wheel_target_lists`);
 - physics, once over the batch: :meth:`WorldBatch.step_tick` of the active slots;
 - after physics: the snapshots (:meth:`WorldBatch.snapshots`), the referee per slot (its
   decision and placements: a placed slot's snapshot is taken again), the camera and the
