@@ -24,6 +24,7 @@ from mirosot_sim.config import Config
 from mirosot_sim.envs.layout import BALL_SIZE, Layout
 from mirosot_sim.envs.rewards import TERMS
 from mirosot_sim.match.events import Event, EventKind
+from mirosot_sim.physics.robot import clip_function
 from mirosot_sim.teams import team_of
 
 FloatArray = npt.NDArray[np.float64]
@@ -35,6 +36,7 @@ Rows = IndexArray | slice
 ALL = slice(None)
 _ONE = np.array(1.0, dtype=np.float32)
 _MINUS_ONE = np.array(-1.0, dtype=np.float32)
+_clip = clip_function()
 
 
 class FieldStateBatch:
@@ -99,14 +101,14 @@ class LayoutBatch:
         in a frame that is the field frame where ``frame_is_home`` (k,) is true."""
         vector = state.vector
         raw = (vector if isinstance(rows, slice) else vector[rows]).take(self.index, axis=1)
-        if isinstance(rows, slice) and rows != ALL:
+        if rows is not ALL and isinstance(rows, slice) and rows != ALL:
             raw = raw[rows]
         if frame_is_home.all():
             raw *= self._home
         else:
             raw *= self._scales[frame_is_home.astype(np.intp)]
         out = raw.astype(np.float32)
-        np.clip(out, _MINUS_ONE, _ONE, out=out)
+        _clip(out, _MINUS_ONE, _ONE, out=out)
         return out
 
 
@@ -219,6 +221,12 @@ class RewardBatch:
 
     def reward(self) -> FloatArray:
         """Every slot's weighted sum, (B,) (``0.0 + w1 t1 + w2 t2 ...`` as the single env)."""
+        if self.terms.shape[1] == 1:  # one slot: the same sum in Python floats (IEEE doubles)
+            column = self.terms[:, 0].tolist()
+            total = 0.0
+            for k, w in self._weighted:
+                total += w * column[k]
+            return np.array([total])
         out = np.zeros(self.terms.shape[1])
         for k, w in self._weighted:
             out += w * self.terms[k]

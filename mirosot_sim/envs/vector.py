@@ -166,6 +166,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         self._goals = np.zeros((size, len(TEAMS)), dtype=np.int64)  # the score, home and away
         self._obs = np.zeros((self.num_envs, lay.size), dtype=np.float32)
         self._needs_truth = any(r.needs_truth for r in self.rewards.values())
+        self._every = np.arange(size)  # the rows of every match
+        self._term_keys = tuple((name, f"_{name}") for name in TERMS)
 
     # --- seeds --------------------------------------------------------------------------------
     @property
@@ -282,10 +284,13 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         terminated, truncated = self._play(given)
         self._read(ALL)
         self._obs = self._observations(ALL)
-        rewards = np.zeros(self.num_envs)
-        for t, reward in self.rewards.items():
-            rewards[self._team_rows[t]] = reward.reward()
         n_teams = len(self.teams)
+        if n_teams == 1:
+            rewards = self.rewards[self.team].reward()  # a fresh (B,) array
+        else:
+            rewards = np.zeros(self.num_envs)
+            for t, reward in self.rewards.items():
+                rewards[self._team_rows[t]] = reward.reward()
         done = terminated | truncated
         final: dict[str, Any] = {}
         if done.any():  # SAME_STEP: the last observation and info, then the next episode
@@ -318,6 +323,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         active = np.ones(size, dtype=bool)
         self._events = [[] for _ in range(size)]
         held = self.opts.action == "velocity"  # its targets are shaped again every tick
+        every = True  # every match still playing
         for tick in range(frame_skip):
             commands: list[Mapping[str, Command] | None]
             if not held:  # the given commands stand (they are not shaped again)
@@ -327,16 +333,20 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                     self._commands(b, given[b] if tick == 0 else None) if active[b] else None
                     for b in range(size)
                 ]
-            rows = np.flatnonzero(active)
-            steps = batch.step(commands, None if len(rows) == size else active.tolist())
-            placed = self._outcomes(steps, rows, active, terminated, truncated)
+            if every:
+                rows, playing = self._every, None
+            else:
+                rows, playing = np.flatnonzero(active), active.tolist()
+            steps = batch.step(commands, playing)
+            placed, ended = self._outcomes(steps, rows, active, terminated, truncated)
+            every = every and not ended
             if self._needs_truth:
                 ball, pose, wheels = _truth([steps[b] for b in rows.tolist()])
                 for t, reward in self.rewards.items():
                     if reward.needs_truth:
                         frames = self.frame_is_home[t][rows]
                         reward.tick(rows, ball, pose, wheels, placed, frames)
-            if not active.any():
+            if ended and not active.any():
                 break
         return terminated, truncated
 
@@ -347,14 +357,16 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         active: BoolArray,
         terminated: BoolArray,
         truncated: BoolArray,
-    ) -> BoolArray:
+    ) -> tuple[BoolArray, bool]:
         """A tick's events and episode ends of the matches ``rows`` (``active``, ``terminated``
-        and ``truncated`` updated); returns which of them the referee placed."""
+        and ``truncated`` updated); returns which of them the referee placed and whether an
+        episode ended."""
         opts = self.opts
         limit = opts.max_episode_s
         cut = math.inf if limit is None else limit - 0.5 * self.tick_s
         placed = np.zeros(len(rows), dtype=bool)
         ticked_any = []
+        ended = False
         for k, b in enumerate(rows.tolist()):
             step = steps[b]
             assert step is not None
@@ -373,14 +385,16 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             if step.done or goal:
                 terminated[b] = True
                 active[b] = False
+                ended = True
             elif step.t_s >= cut:
                 truncated[b] = True
                 active[b] = False
+                ended = True
         if ticked_any:
             changed = np.array(ticked_any, dtype=np.intp)
             self._frames(changed)
             self._score(changed)
-        return placed
+        return placed, ended
 
     def _decode(self, actions: Any) -> list[dict[str, Command]]:
         """Every sub-env's commands, by match (the single env's checks, naming the sub-env):
@@ -542,58 +556,92 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         Gymnasium's vector envs batch the single env's: arrays over the sub-envs, a ``_key``
         mask beside each key (one array for every key: which sub-envs the info is of)."""
         assert self.batch is not None
+        if isinstance(rows, slice):
+            return self._infos_of_all()
         n, teams, matches = self.num_envs, self.teams, self.batch.matches
         n_teams = len(teams)
-        every = isinstance(rows, slice)
-        picked = list(range(self.size)) if every else rows.tolist()  # type: ignore[union-attr]
-        chosen = matches if every else [matches[b] for b in picked]
-        if every:
-            subs: Any = ALL
-            mask = np.ones(n, dtype=bool)
-        else:
-            subs = (np.asarray(rows)[:, None] * n_teams + np.arange(n_teams)).ravel()
-            mask = np.zeros(n, dtype=bool)
-            mask[subs] = True
+        subs = (np.asarray(rows)[:, None] * n_teams + np.arange(n_teams)).ravel()
+        mask = np.zeros(n, dtype=bool)
+        mask[subs] = True
 
         def spread(values: npt.NDArray[Any]) -> npt.NDArray[Any]:
             """Per match (k,) -> per sub-env (n,), zeros where not given."""
-            per_sub = values if n_teams == 1 else np.repeat(values, n_teams)
-            if every:
-                return per_sub
             out = np.zeros(n, dtype=values.dtype)
-            out[subs] = per_sub
+            out[subs] = values if n_teams == 1 else np.repeat(values, n_teams)
             return out
 
         score: dict[str, Any] = {}
-        goals = self._goals if every else self._goals[rows]
+        goals = self._goals[rows]
         for k, side in enumerate(TEAMS):
             score[str(side)], score[f"_{side}"] = spread(goals[:, k]), mask
         events = np.empty(n, dtype=object)  # None everywhere
         restart = np.empty(n, dtype=object)
         all_events = self._events
-        for j in range(n) if every else subs.tolist():
+        for j in subs.tolist():
             ev = all_events[j // n_teams]
             if ev:
                 events[j] = [e.to_dict() for e in ev]
                 restart[j] = _restart(ev)
             else:
                 events[j] = []
-        t_s = spread(np.array([m.world.time_s for m in chosen], dtype=np.float64))
+        t_s = spread(np.array([matches[b].world.time_s for b in rows.tolist()], dtype=np.float64))
         if n_teams == 1:
-            values = self.rewards[teams[0]].terms
-            values = values.copy() if every else values[:, rows]
+            values = self.rewards[teams[0]].terms[:, rows]
         else:
             both = np.stack([self.rewards[t].terms for t in teams], axis=2)  # (terms, B, teams)
-            values = both.reshape(len(TERMS), n) if every else both[:, rows].reshape(len(TERMS), -1)
+            values = both[:, rows].reshape(len(TERMS), -1)
         terms: dict[str, Any] = {}
-        for k, name in enumerate(TERMS):
-            if every:
-                terms[name] = values[k]
+        for k, (name, masked) in enumerate(self._term_keys):
+            column = np.zeros(n)
+            column[subs] = values[k]
+            terms[name] = column
+            terms[masked] = mask
+        return {
+            "score": score,
+            "_score": mask,
+            "events": events,
+            "_events": mask,
+            "restart": restart,
+            "_restart": mask,
+            "t_s": t_s,
+            "_t_s": mask,
+            "reward_terms": terms,
+            "_reward_terms": mask,
+        }
+
+    def _infos_of_all(self) -> dict[str, Any]:
+        """:meth:`_infos` of every sub-env (each step's): the same dict, built without the
+        masking of a subset."""
+        assert self.batch is not None
+        n, n_teams = self.num_envs, len(self.teams)
+        mask = np.ones(n, dtype=bool)
+        goals = (self._goals if n_teams == 1 else np.repeat(self._goals, n_teams, axis=0)).T.copy()
+        score: dict[str, Any] = {}
+        for k, side in enumerate(TEAMS):
+            score[str(side)] = goals[k]
+            score[f"_{side}"] = mask
+        events = np.empty(n, dtype=object)  # None everywhere
+        restart = np.empty(n, dtype=object)
+        all_events = self._events
+        for j in range(n):
+            ev = all_events[j // n_teams]
+            if ev:
+                events[j] = [e.to_dict() for e in ev]
+                restart[j] = _restart(ev)
             else:
-                column = np.zeros(n)
-                column[subs] = values[k]
-                terms[name] = column
-            terms[f"_{name}"] = mask
+                events[j] = []
+        t_s = np.array([m.world.time_s for m in self.batch.matches], dtype=np.float64)
+        if n_teams == 1:
+            values = self.rewards[self.team].terms.copy()
+        else:
+            t_s = np.repeat(t_s, n_teams)
+            values = np.stack([self.rewards[t].terms for t in self.teams], axis=2).reshape(
+                len(TERMS), n
+            )
+        terms: dict[str, Any] = {}
+        for (name, masked), row in zip(self._term_keys, values, strict=True):
+            terms[name] = row
+            terms[masked] = mask
         return {
             "score": score,
             "_score": mask,
