@@ -71,6 +71,7 @@ _WHOLE_BATCH_DECODE = 8
 #: ``opponent`` for self-play: both teams' actions come from the agent.
 SELF_PLAY = "agent"
 BoolArray = npt.NDArray[np.bool_]
+_ROTATED = np.ones(1, dtype=np.bool_)  # a batch of one in the away frame
 
 
 class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
@@ -168,6 +169,9 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         self._needs_truth = any(r.needs_truth for r in self.rewards.values())
         self._every = np.arange(size)  # the rows of every match
         self._term_keys = tuple((name, f"_{name}") for name in TERMS)
+        # the info's masks when every sub-env has the key: one read-only array, shared
+        self._every_sub_env = np.ones(self.num_envs, dtype=bool)
+        self._every_sub_env.flags.writeable = False
 
     # --- seeds --------------------------------------------------------------------------------
     @property
@@ -281,7 +285,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         if self.batch is None:
             raise RuntimeError("call reset() before step()")
         given = self._decode(actions)  # every sub-env's checks before any physics
-        terminated, truncated = self._play(given)
+        terminated, truncated, ended = self._play(given)
         self._read(ALL)
         self._obs = self._observations(ALL)
         n_teams = len(self.teams)
@@ -291,9 +295,9 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             rewards = np.zeros(self.num_envs)
             for t, reward in self.rewards.items():
                 rewards[self._team_rows[t]] = reward.reward()
-        done = terminated | truncated
         final: dict[str, Any] = {}
-        if done.any():  # SAME_STEP: the last observation and info, then the next episode
+        if ended:  # SAME_STEP: the last observation and info, then the next episode
+            done = terminated | truncated
             for j in np.flatnonzero(np.repeat(done, n_teams)).tolist():
                 last = {"final_obs": self._obs[j].copy(), "final_info": self._info(j)}
                 final = self._add_info(final, last, j)
@@ -310,9 +314,10 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             infos,
         )
 
-    def _play(self, given: list[dict[str, Command]]) -> tuple[BoolArray, BoolArray]:
+    def _play(self, given: list[dict[str, Command]]) -> tuple[BoolArray, BoolArray, bool]:
         """``frame_skip`` ticks of the batch, the commands given at the first; a match whose
-        episode ends is not stepped further. Returns which terminated and which truncated."""
+        episode ends is not stepped further. Returns which terminated, which truncated and
+        whether any episode ended."""
         batch = self.batch
         assert batch is not None
         size, frame_skip = self.size, self.opts.frame_skip
@@ -348,7 +353,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                         reward.tick(rows, ball, pose, wheels, placed, frames)
             if ended and not active.any():
                 break
-        return terminated, truncated
+        return terminated, truncated, not every
 
     def _outcomes(
         self,
@@ -472,6 +477,9 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         (the estimate or the truth)."""
         assert self.batch is not None
         matches = self.batch.matches
+        if self.size == 1 and isinstance(rows, slice):
+            self._read_one(matches[0])
+            return
         chosen = matches if isinstance(rows, slice) else [matches[b] for b in rows.tolist()]
         if not chosen:
             return
@@ -503,6 +511,25 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             join([s.ball_velocity for s in sources]).reshape(k, 2),
             join([s.robot_pose for s in sources]).reshape(k, -1),
             join([s.robot_velocity for s in sources]).reshape(k, -1),
+            rotated,
+        )
+
+    def _read_one(self, match: Match) -> None:
+        """:meth:`_read` of a batch of one (its arrays as they are: fill broadcasts them)."""
+        one: Estimate | Snapshot
+        rotated = None
+        if self.opts.observation == "estimate":
+            one = match.estimate
+            if one.frame != HOME:
+                rotated = _ROTATED
+        else:
+            one = match.snapshot
+        self.state.fill(
+            ALL,
+            one.ball_position.reshape(1, 2),
+            one.ball_velocity.reshape(1, 2),
+            one.robot_pose.reshape(1, -1),
+            one.robot_velocity.reshape(1, -1),
             rotated,
         )
 
@@ -614,7 +641,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         masking of a subset."""
         assert self.batch is not None
         n, n_teams = self.num_envs, len(self.teams)
-        mask = np.ones(n, dtype=bool)
+        mask = self._every_sub_env
         goals = (self._goals if n_teams == 1 else np.repeat(self._goals, n_teams, axis=0)).T.copy()
         score: dict[str, Any] = {}
         for k, side in enumerate(TEAMS):
@@ -639,8 +666,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 len(TERMS), n
             )
         terms: dict[str, Any] = {}
-        for (name, masked), row in zip(self._term_keys, values, strict=True):
-            terms[name] = row
+        for k, (name, masked) in enumerate(self._term_keys):
+            terms[name] = values[k]
             terms[masked] = mask
         return {
             "score": score,
