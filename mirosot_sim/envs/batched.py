@@ -70,10 +70,12 @@ class FieldStateBatch:
         k = ball_position.shape[0]
         every = isinstance(rows, slice) and rows == slice(None)
         part = self.vector if every else np.empty((k, self.vector.shape[1]))
-        part[:, 0:2] = ball_position
-        part[:, 2:BALL_SIZE] = ball_velocity
-        part[:, self._pose] = robot_pose.reshape(k, -1)
-        part[:, self._velocity] = robot_velocity.reshape(k, -1)
+        pose, velocity = robot_pose.reshape(k, -1), robot_velocity.reshape(k, -1)
+        np.concatenate(
+            (ball_position, ball_velocity, pose, velocity),
+            axis=1,
+            out=part[:, : self._velocity.stop],
+        )
         heading = part[:, self._heading]
         np.sin(heading, out=part[:, self._sin])
         np.cos(heading, out=part[:, self._cos])
@@ -103,11 +105,10 @@ class LayoutBatch:
         raw = (vector if isinstance(rows, slice) else vector[rows]).take(self.index, axis=1)
         if rows is not ALL and isinstance(rows, slice) and rows != ALL:
             raw = raw[rows]
-        if frame_is_home.all():
-            raw *= self._home
-        else:
-            raw *= self._scales[frame_is_home.astype(np.intp)]
-        out = raw.astype(np.float32)
+        scale = self._home if frame_is_home.all() else self._scales[frame_is_home.astype(np.intp)]
+        out = np.empty(raw.shape, dtype=np.float32)
+        # the float64 products rounded to float32 on the way out (raw.astype's bits)
+        np.multiply(raw, scale, out=out, casting="same_kind")
         _clip(out, _MINUS_ONE, _ONE, out=out)
         return out
 
