@@ -46,7 +46,6 @@ class FieldStateBatch:
     def __init__(self, size: int, n_robots: int) -> None:
         n = self.n_robots = n_robots
         self.vector = np.zeros((size, BALL_SIZE + 8 * n))
-        self._pose = slice(BALL_SIZE, BALL_SIZE + 3 * n)
         self._velocity = slice(BALL_SIZE + 3 * n, BALL_SIZE + 6 * n)
         self._heading = slice(BALL_SIZE + 2, BALL_SIZE + 3 * n, 3)
         self._sin = slice(BALL_SIZE + 6 * n, BALL_SIZE + 7 * n)

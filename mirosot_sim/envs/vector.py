@@ -285,7 +285,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         if self.batch is None:
             raise RuntimeError("call reset() before step()")
         given = self._decode(actions)  # every sub-env's checks before any physics
-        terminated, truncated, ended = self._play(given)
+        terminated, truncated, any_ended = self._play(given)
         self._read(ALL)
         self._obs = self._observations(ALL)
         n_teams = len(self.teams)
@@ -296,7 +296,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             for t, reward in self.rewards.items():
                 rewards[self._team_rows[t]] = reward.reward()
         final: dict[str, Any] = {}
-        if ended:  # SAME_STEP: the last observation and info, then the next episode
+        if any_ended:  # SAME_STEP: the last observation and info, then the next episode
             done = terminated | truncated
             for j in np.flatnonzero(np.repeat(done, n_teams)).tolist():
                 last = {"final_obs": self._obs[j].copy(), "final_info": self._info(j)}
@@ -325,7 +325,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             reward.begin_step()
         terminated = np.zeros(size, dtype=bool)
         truncated = np.zeros(size, dtype=bool)
-        active = np.ones(size, dtype=bool)
+        active = self._every_sub_env[:: len(self.teams)].copy()  # every match playing
         self._events = [[] for _ in range(size)]
         held = self.opts.action == "velocity"  # its targets are shaped again every tick
         every = True  # every match still playing
