@@ -623,18 +623,9 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             column[subs] = values[k]
             terms[name] = column
             terms[masked] = mask
-        return {
-            "score": score,
-            "_score": mask,
-            "events": events,
-            "_events": mask,
-            "restart": restart,
-            "_restart": mask,
-            "t_s": t_s,
-            "_t_s": mask,
-            "reward_terms": terms,
-            "_reward_terms": mask,
-        }
+        return _batched_info(
+            mask, score=score, events=events, restart=restart, t_s=t_s, reward_terms=terms
+        )
 
     def _infos_of_all(self) -> dict[str, Any]:
         """:meth:`_infos` of every sub-env (each step's): the same dict, built without the
@@ -669,18 +660,9 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         for k, (name, masked) in enumerate(self._term_keys):
             terms[name] = values[k]
             terms[masked] = mask
-        return {
-            "score": score,
-            "_score": mask,
-            "events": events,
-            "_events": mask,
-            "restart": restart,
-            "_restart": mask,
-            "t_s": t_s,
-            "_t_s": mask,
-            "reward_terms": terms,
-            "_reward_terms": mask,
-        }
+        return _batched_info(
+            mask, score=score, events=events, restart=restart, t_s=t_s, reward_terms=terms
+        )
 
     # --- frames -------------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:  # type: ignore[override]
@@ -720,6 +702,15 @@ def tile(frames: Sequence[npt.NDArray[np.uint8]]) -> npt.NDArray[np.uint8]:
     for k, frame in enumerate(frames):
         r, q = divmod(k, cols)
         out[r * h : (r + 1) * h, q * w : (q + 1) * w] = frame
+    return out
+
+
+def _batched_info(mask: BoolArray, **values: Any) -> dict[str, Any]:
+    """A batched info: each key's value and its ``_key`` mask (one array for every key)."""
+    out: dict[str, Any] = {}
+    for key, value in values.items():
+        out[key] = value
+        out[f"_{key}"] = mask
     return out
 
 

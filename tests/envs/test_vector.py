@@ -111,6 +111,15 @@ def test_trajectories_equal_single_envs_bit_for_bit_across_goals_and_autoresets(
     assert ends >= 6 and goals >= 3  # crossed goals and autoresets, mid frame-skip too
 
 
+def test_a_batch_of_one_equals_the_single_env_bit_for_bit_with_every_term_weighted(
+    make_scenario,  # type: ignore[no-untyped-def]
+) -> None:
+    sc = make_scenario(VISION_GOAL, "vision-goal")  # B = 1: its own read, info and reward sum
+    reward = {"goal": 1.0, "ball_progress": 0.5, "energy": 0.1, "ball_approach": 0.2}
+    ends, goals = play_both(1, 120, 7, scenario=sc, max_episode_s=1.0, frame_skip=3, reward=reward)
+    assert ends >= 2 and goals >= 1
+
+
 # row by row, the whole-batch decoding, the away team acting
 @pytest.mark.parametrize(("num_envs", "team"), [(1, "home"), (9, "home"), (2, "away")])
 def test_trajectories_equal_single_envs_against_the_default_team(num_envs: int, team: str) -> None:
