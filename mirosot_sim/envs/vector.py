@@ -429,6 +429,11 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 for mine, theirs in zip(out, rows, strict=True):
                     mine.update(theirs)
             return out
+        if n == 1:  # a batch of one: the single env's decoding as it is
+            try:
+                return [self.codecs[0][teams[0]].decode(given[0])]
+            except ValueError as exc:
+                self._refuse(0, str(exc))
         out = [{} for _ in range(self.size)]
         for j in range(n):
             b, t = divmod(j, len(teams))
@@ -541,7 +546,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         teams = self.teams
         if len(teams) == 1:
             t = teams[0]
-            obs = self.layouts[t].observe(self.state, self.frame_is_home[t][rows], rows)
+            frames = self.frame_is_home[t]
+            obs = self.layouts[t].observe(self.state, frames if rows is ALL else frames[rows], rows)
             if into is None:
                 return obs
             into[rows] = obs
