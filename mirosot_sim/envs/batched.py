@@ -24,6 +24,7 @@ from mirosot_sim.config import Config
 from mirosot_sim.envs.layout import BALL_SIZE, Layout
 from mirosot_sim.envs.rewards import TERMS
 from mirosot_sim.match.events import Event, EventKind
+from mirosot_sim.physics.robot import clip_function
 from mirosot_sim.teams import team_of
 
 FloatArray = npt.NDArray[np.float64]
@@ -35,6 +36,7 @@ Rows = IndexArray | slice
 ALL = slice(None)
 _ONE = np.array(1.0, dtype=np.float32)
 _MINUS_ONE = np.array(-1.0, dtype=np.float32)
+_clip = clip_function()
 
 
 class FieldStateBatch:
@@ -44,7 +46,6 @@ class FieldStateBatch:
     def __init__(self, size: int, n_robots: int) -> None:
         n = self.n_robots = n_robots
         self.vector = np.zeros((size, BALL_SIZE + 8 * n))
-        self._pose = slice(BALL_SIZE, BALL_SIZE + 3 * n)
         self._velocity = slice(BALL_SIZE + 3 * n, BALL_SIZE + 6 * n)
         self._heading = slice(BALL_SIZE + 2, BALL_SIZE + 3 * n, 3)
         self._sin = slice(BALL_SIZE + 6 * n, BALL_SIZE + 7 * n)
@@ -68,10 +69,12 @@ class FieldStateBatch:
         k = ball_position.shape[0]
         every = isinstance(rows, slice) and rows == slice(None)
         part = self.vector if every else np.empty((k, self.vector.shape[1]))
-        part[:, 0:2] = ball_position
-        part[:, 2:BALL_SIZE] = ball_velocity
-        part[:, self._pose] = robot_pose.reshape(k, -1)
-        part[:, self._velocity] = robot_velocity.reshape(k, -1)
+        pose, velocity = robot_pose.reshape(k, -1), robot_velocity.reshape(k, -1)
+        np.concatenate(
+            (ball_position, ball_velocity, pose, velocity),
+            axis=1,
+            out=part[:, : self._velocity.stop],
+        )
         heading = part[:, self._heading]
         np.sin(heading, out=part[:, self._sin])
         np.cos(heading, out=part[:, self._cos])
@@ -99,14 +102,13 @@ class LayoutBatch:
         in a frame that is the field frame where ``frame_is_home`` (k,) is true."""
         vector = state.vector
         raw = (vector if isinstance(rows, slice) else vector[rows]).take(self.index, axis=1)
-        if isinstance(rows, slice) and rows != ALL:
+        if rows is not ALL and isinstance(rows, slice) and rows != ALL:
             raw = raw[rows]
-        if frame_is_home.all():
-            raw *= self._home
-        else:
-            raw *= self._scales[frame_is_home.astype(np.intp)]
-        out = raw.astype(np.float32)
-        np.clip(out, _MINUS_ONE, _ONE, out=out)
+        scale = self._home if frame_is_home.all() else self._scales[frame_is_home.astype(np.intp)]
+        out = np.empty(raw.shape, dtype=np.float32)
+        # the float64 products rounded to float32 on the way out (raw.astype's bits)
+        np.multiply(raw, scale, out=out, casting="same_kind")
+        _clip(out, _MINUS_ONE, _ONE, out=out)
         return out
 
 
@@ -219,6 +221,12 @@ class RewardBatch:
 
     def reward(self) -> FloatArray:
         """Every slot's weighted sum, (B,) (``0.0 + w1 t1 + w2 t2 ...`` as the single env)."""
+        if self.terms.shape[1] == 1:  # one slot: the same sum in Python floats (IEEE doubles)
+            column = self.terms[:, 0].tolist()
+            total = 0.0
+            for k, w in self._weighted:
+                total += w * column[k]
+            return np.array([total])
         out = np.zeros(self.terms.shape[1])
         for k, w in self._weighted:
             out += w * self.terms[k]

@@ -71,6 +71,7 @@ _WHOLE_BATCH_DECODE = 8
 #: ``opponent`` for self-play: both teams' actions come from the agent.
 SELF_PLAY = "agent"
 BoolArray = npt.NDArray[np.bool_]
+_ROTATED = np.ones(1, dtype=np.bool_)  # a batch of one in the away frame
 
 
 class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray]):
@@ -166,6 +167,11 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         self._goals = np.zeros((size, len(TEAMS)), dtype=np.int64)  # the score, home and away
         self._obs = np.zeros((self.num_envs, lay.size), dtype=np.float32)
         self._needs_truth = any(r.needs_truth for r in self.rewards.values())
+        self._every = np.arange(size)  # the rows of every match
+        self._term_keys = tuple((name, f"_{name}") for name in TERMS)
+        # the info's masks when every sub-env has the key: one read-only array, shared
+        self._every_sub_env = np.ones(self.num_envs, dtype=bool)
+        self._every_sub_env.flags.writeable = False
 
     # --- seeds --------------------------------------------------------------------------------
     @property
@@ -279,16 +285,19 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         if self.batch is None:
             raise RuntimeError("call reset() before step()")
         given = self._decode(actions)  # every sub-env's checks before any physics
-        terminated, truncated = self._play(given)
+        terminated, truncated, any_ended = self._play(given)
         self._read(ALL)
         self._obs = self._observations(ALL)
-        rewards = np.zeros(self.num_envs)
-        for t, reward in self.rewards.items():
-            rewards[self._team_rows[t]] = reward.reward()
         n_teams = len(self.teams)
-        done = terminated | truncated
+        if n_teams == 1:
+            rewards = self.rewards[self.team].reward()  # a fresh (B,) array
+        else:
+            rewards = np.zeros(self.num_envs)
+            for t, reward in self.rewards.items():
+                rewards[self._team_rows[t]] = reward.reward()
         final: dict[str, Any] = {}
-        if done.any():  # SAME_STEP: the last observation and info, then the next episode
+        if any_ended:  # SAME_STEP: the last observation and info, then the next episode
+            done = terminated | truncated
             for j in np.flatnonzero(np.repeat(done, n_teams)).tolist():
                 last = {"final_obs": self._obs[j].copy(), "final_info": self._info(j)}
                 final = self._add_info(final, last, j)
@@ -305,9 +314,10 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             infos,
         )
 
-    def _play(self, given: list[dict[str, Command]]) -> tuple[BoolArray, BoolArray]:
+    def _play(self, given: list[dict[str, Command]]) -> tuple[BoolArray, BoolArray, bool]:
         """``frame_skip`` ticks of the batch, the commands given at the first; a match whose
-        episode ends is not stepped further. Returns which terminated and which truncated."""
+        episode ends is not stepped further. Returns which terminated, which truncated and
+        whether any episode ended."""
         batch = self.batch
         assert batch is not None
         size, frame_skip = self.size, self.opts.frame_skip
@@ -315,9 +325,10 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             reward.begin_step()
         terminated = np.zeros(size, dtype=bool)
         truncated = np.zeros(size, dtype=bool)
-        active = np.ones(size, dtype=bool)
+        active = self._every_sub_env[:: len(self.teams)].copy()  # every match playing
         self._events = [[] for _ in range(size)]
         held = self.opts.action == "velocity"  # its targets are shaped again every tick
+        every = True  # every match still playing
         for tick in range(frame_skip):
             commands: list[Mapping[str, Command] | None]
             if not held:  # the given commands stand (they are not shaped again)
@@ -327,18 +338,22 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                     self._commands(b, given[b] if tick == 0 else None) if active[b] else None
                     for b in range(size)
                 ]
-            rows = np.flatnonzero(active)
-            steps = batch.step(commands, None if len(rows) == size else active.tolist())
-            placed = self._outcomes(steps, rows, active, terminated, truncated)
+            if every:
+                rows, playing = self._every, None
+            else:
+                rows, playing = np.flatnonzero(active), active.tolist()
+            steps = batch.step(commands, playing)
+            placed, ended = self._outcomes(steps, rows, active, terminated, truncated)
+            every = every and not ended
             if self._needs_truth:
                 ball, pose, wheels = _truth([steps[b] for b in rows.tolist()])
                 for t, reward in self.rewards.items():
                     if reward.needs_truth:
                         frames = self.frame_is_home[t][rows]
                         reward.tick(rows, ball, pose, wheels, placed, frames)
-            if not active.any():
+            if ended and not active.any():
                 break
-        return terminated, truncated
+        return terminated, truncated, not every
 
     def _outcomes(
         self,
@@ -347,14 +362,16 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         active: BoolArray,
         terminated: BoolArray,
         truncated: BoolArray,
-    ) -> BoolArray:
+    ) -> tuple[BoolArray, bool]:
         """A tick's events and episode ends of the matches ``rows`` (``active``, ``terminated``
-        and ``truncated`` updated); returns which of them the referee placed."""
+        and ``truncated`` updated); returns which of them the referee placed and whether an
+        episode ended."""
         opts = self.opts
         limit = opts.max_episode_s
         cut = math.inf if limit is None else limit - 0.5 * self.tick_s
         placed = np.zeros(len(rows), dtype=bool)
         ticked_any = []
+        ended = False
         for k, b in enumerate(rows.tolist()):
             step = steps[b]
             assert step is not None
@@ -373,14 +390,16 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             if step.done or goal:
                 terminated[b] = True
                 active[b] = False
+                ended = True
             elif step.t_s >= cut:
                 truncated[b] = True
                 active[b] = False
+                ended = True
         if ticked_any:
             changed = np.array(ticked_any, dtype=np.intp)
             self._frames(changed)
             self._score(changed)
-        return placed
+        return placed, ended
 
     def _decode(self, actions: Any) -> list[dict[str, Command]]:
         """Every sub-env's commands, by match (the single env's checks, naming the sub-env):
@@ -410,6 +429,11 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 for mine, theirs in zip(out, rows, strict=True):
                     mine.update(theirs)
             return out
+        if n == 1:  # a batch of one: the single env's decoding as it is
+            try:
+                return [self.codecs[0][teams[0]].decode(given[0])]
+            except ValueError as exc:
+                self._refuse(0, str(exc))
         out = [{} for _ in range(self.size)]
         for j in range(n):
             b, t = divmod(j, len(teams))
@@ -458,6 +482,9 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         (the estimate or the truth)."""
         assert self.batch is not None
         matches = self.batch.matches
+        if self.size == 1 and isinstance(rows, slice):
+            self._read_one(matches[0])
+            return
         chosen = matches if isinstance(rows, slice) else [matches[b] for b in rows.tolist()]
         if not chosen:
             return
@@ -492,6 +519,25 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             rotated,
         )
 
+    def _read_one(self, match: Match) -> None:
+        """:meth:`_read` of a batch of one (its arrays as they are: fill broadcasts them)."""
+        one: Estimate | Snapshot
+        rotated = None
+        if self.opts.observation == "estimate":
+            one = match.estimate
+            if one.frame != HOME:
+                rotated = _ROTATED
+        else:
+            one = match.snapshot
+        self.state.fill(
+            ALL,
+            one.ball_position.reshape(1, 2),
+            one.ball_velocity.reshape(1, 2),
+            one.robot_pose.reshape(1, -1),
+            one.robot_velocity.reshape(1, -1),
+            rotated,
+        )
+
     def _observations(
         self, rows: npt.NDArray[np.intp] | slice, into: npt.NDArray[np.float32] | None = None
     ) -> npt.NDArray[np.float32]:
@@ -500,7 +546,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         teams = self.teams
         if len(teams) == 1:
             t = teams[0]
-            obs = self.layouts[t].observe(self.state, self.frame_is_home[t][rows], rows)
+            frames = self.frame_is_home[t]
+            obs = self.layouts[t].observe(self.state, frames if rows is ALL else frames[rows], rows)
             if into is None:
                 return obs
             into[rows] = obs
@@ -542,70 +589,86 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         Gymnasium's vector envs batch the single env's: arrays over the sub-envs, a ``_key``
         mask beside each key (one array for every key: which sub-envs the info is of)."""
         assert self.batch is not None
+        if isinstance(rows, slice):
+            return self._infos_of_all()
         n, teams, matches = self.num_envs, self.teams, self.batch.matches
         n_teams = len(teams)
-        every = isinstance(rows, slice)
-        picked = list(range(self.size)) if every else rows.tolist()  # type: ignore[union-attr]
-        chosen = matches if every else [matches[b] for b in picked]
-        if every:
-            subs: Any = ALL
-            mask = np.ones(n, dtype=bool)
-        else:
-            subs = (np.asarray(rows)[:, None] * n_teams + np.arange(n_teams)).ravel()
-            mask = np.zeros(n, dtype=bool)
-            mask[subs] = True
+        subs = (np.asarray(rows)[:, None] * n_teams + np.arange(n_teams)).ravel()
+        mask = np.zeros(n, dtype=bool)
+        mask[subs] = True
 
         def spread(values: npt.NDArray[Any]) -> npt.NDArray[Any]:
             """Per match (k,) -> per sub-env (n,), zeros where not given."""
-            per_sub = values if n_teams == 1 else np.repeat(values, n_teams)
-            if every:
-                return per_sub
             out = np.zeros(n, dtype=values.dtype)
-            out[subs] = per_sub
+            out[subs] = values if n_teams == 1 else np.repeat(values, n_teams)
             return out
 
         score: dict[str, Any] = {}
-        goals = self._goals if every else self._goals[rows]
+        goals = self._goals[rows]
         for k, side in enumerate(TEAMS):
             score[str(side)], score[f"_{side}"] = spread(goals[:, k]), mask
         events = np.empty(n, dtype=object)  # None everywhere
         restart = np.empty(n, dtype=object)
         all_events = self._events
-        for j in range(n) if every else subs.tolist():
+        for j in subs.tolist():
             ev = all_events[j // n_teams]
             if ev:
                 events[j] = [e.to_dict() for e in ev]
                 restart[j] = _restart(ev)
             else:
                 events[j] = []
-        t_s = spread(np.array([m.world.time_s for m in chosen], dtype=np.float64))
+        t_s = spread(np.array([matches[b].world.time_s for b in rows.tolist()], dtype=np.float64))
         if n_teams == 1:
-            values = self.rewards[teams[0]].terms
-            values = values.copy() if every else values[:, rows]
+            values = self.rewards[teams[0]].terms[:, rows]
         else:
             both = np.stack([self.rewards[t].terms for t in teams], axis=2)  # (terms, B, teams)
-            values = both.reshape(len(TERMS), n) if every else both[:, rows].reshape(len(TERMS), -1)
+            values = both[:, rows].reshape(len(TERMS), -1)
         terms: dict[str, Any] = {}
-        for k, name in enumerate(TERMS):
-            if every:
-                terms[name] = values[k]
+        for k, (name, masked) in enumerate(self._term_keys):
+            column = np.zeros(n)
+            column[subs] = values[k]
+            terms[name] = column
+            terms[masked] = mask
+        return _batched_info(
+            mask, score=score, events=events, restart=restart, t_s=t_s, reward_terms=terms
+        )
+
+    def _infos_of_all(self) -> dict[str, Any]:
+        """:meth:`_infos` of every sub-env (each step's): the same dict, built without the
+        masking of a subset."""
+        assert self.batch is not None
+        n, n_teams = self.num_envs, len(self.teams)
+        mask = self._every_sub_env
+        goals = (self._goals if n_teams == 1 else np.repeat(self._goals, n_teams, axis=0)).T.copy()
+        score: dict[str, Any] = {}
+        for k, side in enumerate(TEAMS):
+            score[str(side)] = goals[k]
+            score[f"_{side}"] = mask
+        events = np.empty(n, dtype=object)  # None everywhere
+        restart = np.empty(n, dtype=object)
+        all_events = self._events
+        for j in range(n):
+            ev = all_events[j // n_teams]
+            if ev:
+                events[j] = [e.to_dict() for e in ev]
+                restart[j] = _restart(ev)
             else:
-                column = np.zeros(n)
-                column[subs] = values[k]
-                terms[name] = column
-            terms[f"_{name}"] = mask
-        return {
-            "score": score,
-            "_score": mask,
-            "events": events,
-            "_events": mask,
-            "restart": restart,
-            "_restart": mask,
-            "t_s": t_s,
-            "_t_s": mask,
-            "reward_terms": terms,
-            "_reward_terms": mask,
-        }
+                events[j] = []
+        t_s = np.array([m.world.time_s for m in self.batch.matches], dtype=np.float64)
+        if n_teams == 1:
+            values = self.rewards[self.team].terms.copy()
+        else:
+            t_s = np.repeat(t_s, n_teams)
+            values = np.stack([self.rewards[t].terms for t in self.teams], axis=2).reshape(
+                len(TERMS), n
+            )
+        terms: dict[str, Any] = {}
+        for k, (name, masked) in enumerate(self._term_keys):
+            terms[name] = values[k]
+            terms[masked] = mask
+        return _batched_info(
+            mask, score=score, events=events, restart=restart, t_s=t_s, reward_terms=terms
+        )
 
     # --- frames -------------------------------------------------------------------------------
     def render(self) -> np.ndarray | None:  # type: ignore[override]
@@ -645,6 +708,15 @@ def tile(frames: Sequence[npt.NDArray[np.uint8]]) -> npt.NDArray[np.uint8]:
     for k, frame in enumerate(frames):
         r, q = divmod(k, cols)
         out[r * h : (r + 1) * h, q * w : (q + 1) * w] = frame
+    return out
+
+
+def _batched_info(mask: BoolArray, **values: Any) -> dict[str, Any]:
+    """A batched info: each key's value and its ``_key`` mask (one array for every key)."""
+    out: dict[str, Any] = {}
+    for key, value in values.items():
+        out[key] = value
+        out[f"_{key}"] = mask
     return out
 
 
