@@ -344,6 +344,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 rows, playing = np.flatnonzero(active), active.tolist()
             steps = batch.step(commands, playing)
             placed, ended = self._outcomes(steps, rows, active, terminated, truncated)
+            if ended:
+                self._raise_failure(rows)
             every = every and not ended
             if self._needs_truth:
                 ball, pose, wheels = _truth([steps[b] for b in rows.tolist()])
@@ -354,6 +356,17 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             if ended and not active.any():
                 break
         return terminated, truncated, not every
+
+    def _raise_failure(self, rows: npt.NDArray[np.intp]) -> None:
+        """A strategy that failed in one of the matches ``rows`` (an opponent's ``decide``
+        raised or broke a rule) ends the step as it ends a single env's: its
+        :class:`~mirosot_sim.strategy.faults.StrategyError`, with a note naming the match."""
+        assert self.batch is not None
+        for b in rows.tolist():
+            failure = self.batch.matches[b].failure
+            if failure is not None:
+                failure.add_note(f"in match {b} of the vector env")
+                raise failure
 
     def _outcomes(
         self,

@@ -304,3 +304,24 @@ def test_whole_batch_wheels_decoding_equals_the_row_by_row() -> None:
     actions[3, 2] = np.inf
     rows = codec.decode_wheels_rows(actions.astype(np.float64))
     assert rows == [codec.decode(a) for a in actions]
+
+
+def test_a_failing_opponent_in_one_match_ends_the_step_naming_the_match(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from mirosot_sim.strategy.faults import StrategyError
+
+    env = make_vec(2, opponent="default")
+    env.reset(seed=3)
+    assert env.batch is not None
+    failing = env.batch.matches[1]
+
+    def boom(view: object) -> object:
+        raise RuntimeError("no plan")
+
+    monkeypatch.setattr(failing.strategies["away"], "decide", boom)
+    with pytest.raises(StrategyError, match="no plan") as caught:
+        env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    assert "in match 1 of the vector env" in caught.value.__notes__
+    assert env.batch.matches[0].failure is None
+    env.close()
