@@ -185,6 +185,16 @@ class RewardBatch:
             elif kind == EventKind.FREE_BALL:
                 terms[self._free_balls, b] -= 1.0
 
+    def _shaped(
+        self, term: str, last_m: FloatArray, rows: IndexArray, d: FloatArray, moved: BoolArray
+    ) -> None:
+        """A shaping term of the slots ``rows``: the distance ``d`` (m) fell by as much since
+        the last tick (``last_m``, then set to ``d``), except where the referee placed."""
+        terms, k = self.terms, TERMS.index(term)
+        change = last_m[rows] - d
+        terms[k, rows] = np.where(moved, terms[k, rows] + change, terms[k, rows])
+        last_m[rows] = d
+
     def tick(
         self,
         rows: IndexArray,
@@ -200,16 +210,10 @@ class RewardBatch:
         moved = ~placed
         if self.progress:
             d = self._ball_to_goal(ball_position, frame_is_home)
-            k = TERMS.index("ball_progress")
-            change = self._ball_goal_m[rows] - d
-            terms[k, rows] = np.where(moved, terms[k, rows] + change, terms[k, rows])
-            self._ball_goal_m[rows] = d
+            self._shaped("ball_progress", self._ball_goal_m, rows, d, moved)
         if self.approach:
             d = self._nearest(ball_position, robot_pose)
-            k = TERMS.index("ball_approach")
-            change = self._nearest_m[rows] - d
-            terms[k, rows] = np.where(moved, terms[k, rows] + change, terms[k, rows])
-            self._nearest_m[rows] = d
+            self._shaped("ball_approach", self._nearest_m, rows, d, moved)
         if self.energy:
             wheels = wheel_speed[:, self.rows, :]
             total = np.zeros(len(rows))

@@ -13,7 +13,7 @@ import dataclasses
 import math
 import numbers
 import operator
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -106,7 +106,7 @@ def options(
         raise ValueError(
             f"observation must be one of {', '.join(OBSERVATIONS)}; got {observation!r}"
         )
-    if not _whole(frame_skip) or frame_skip < 1:
+    if not whole_number(frame_skip) or frame_skip < 1:
         raise ValueError(f"frame_skip must be a whole number >= 1, got {frame_skip!r}")
     if max_episode_s is not None and not (
         _real(max_episode_s) and math.isfinite(max_episode_s) and max_episode_s > 0
@@ -128,7 +128,8 @@ def options(
     )
 
 
-def _whole(value: object) -> bool:
+def whole_number(value: object) -> bool:
+    """Whether ``value`` is an integer of any type (numpy's too), not a bool."""
     return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
 
 
@@ -143,12 +144,35 @@ RENDER_WIDTHS_PX = (32, 8192)
 def check_render_width(width_px: object) -> int:
     """``render_width_px`` as an int (ValueError naming it)."""
     lo, hi = RENDER_WIDTHS_PX
-    width = operator.index(width_px) if _whole(width_px) else None  # type: ignore[arg-type]
+    width = operator.index(width_px) if whole_number(width_px) else None  # type: ignore[arg-type]
     if width is None or not lo <= width <= hi:
         raise ValueError(
             f"render_width_px must be a whole number from {lo} to {hi}, got {width_px!r}"
         )
     return width
+
+
+def tick_commands(
+    codecs: Iterable[ActionCodec], given: Mapping[str, Command] | None
+) -> Mapping[str, Command] | None:
+    """A tick's commands for the acting teams (``codecs``): the ones given, and every kept
+    ``velocity`` target shaped again (:meth:`ActionCodec.hold`)."""
+    held: dict[str, Command] = {}
+    for codec in codecs:
+        held.update(codec.hold(given))
+    if not held:
+        return given
+    if given:
+        held.update(given)
+    return held
+
+
+def restart_of(events: Sequence[Event]) -> str | None:
+    """The kind of the last referee placement among ``events`` (kickoff, free_ball, goal_kick,
+    penalty), None when there is none."""
+    if not events:
+        return None
+    return next((str(e.kind) for e in reversed(events) if e.kind in PLACEMENTS), None)
 
 
 @dataclass
@@ -248,14 +272,7 @@ class Session:
 
     def _commands(self, given: Mapping[str, Command] | None) -> Mapping[str, Command] | None:
         """A tick's commands: the ones given, and every kept ``velocity`` target shaped again."""
-        held: dict[str, Command] = {}
-        for codec in self.codecs.values():
-            held.update(codec.hold(given))
-        if not held:
-            return given
-        if given:
-            held.update(given)
-        return held
+        return tick_commands(self.codecs.values(), given)
 
     def _frames(self) -> None:
         match = self.match
@@ -290,9 +307,7 @@ class Session:
         out: dict[str, Any] = {
             "score": match.referee.score,
             "events": [e.to_dict() for e in events] if events else [],
-            "restart": next((str(e.kind) for e in reversed(events) if e.kind in PLACEMENTS), None)
-            if events
-            else None,
+            "restart": restart_of(events),
             "t_s": match.world.time_s,
         }
         if team is not None and team in self.rewards:

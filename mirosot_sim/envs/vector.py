@@ -28,7 +28,6 @@ a tick is not stepped further in that step.
 from __future__ import annotations
 
 import math
-import numbers
 import operator
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -53,6 +52,9 @@ from mirosot_sim.envs.session import (
     check_render_width,
     options,
     resolve_scenario,
+    restart_of,
+    tick_commands,
+    whole_number,
 )
 from mirosot_sim.envs.spaces import ActionBox
 from mirosot_sim.match.batch import MatchBatch
@@ -99,7 +101,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         render_mode: str | None = None,
         render_width_px: int = 640,
     ) -> None:
-        if not _whole(num_envs) or num_envs < 1:
+        if not whole_number(num_envs) or num_envs < 1:
             raise ValueError(f"num_envs must be a whole number >= 1, got {num_envs!r}")
         if team not in TEAMS:
             raise ValueError(f"team must be one of {', '.join(TEAMS)}; got {team!r}")
@@ -183,7 +185,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         """Each match's seed from ``reset``'s (sub-env seeds; a match takes its first sub-env's)."""
         if seed is None:
             seeds: list[Any] = [None] * self.num_envs
-        elif _whole(seed):
+        elif whole_number(seed):
             start = operator.index(seed)  # type: ignore[arg-type]
             seeds = [start + i for i in range(self.num_envs)]
         elif isinstance(seed, Sequence) and not isinstance(seed, str | bytes):
@@ -196,7 +198,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         else:
             raise ValueError(f"seed must be None, a whole number or a list of them, got {seed!r}")
         for i, s in enumerate(seeds):
-            if s is not None and not (_whole(s) and s >= 0):
+            if s is not None and not (whole_number(s) and s >= 0):
                 raise ValueError(f"seed of sub-env {i} must be a whole number >= 0, got {s!r}")
         return [None if s is None else int(s) for s in seeds[:: len(self.teams)]]
 
@@ -463,16 +465,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
     def _commands(
         self, b: int, given: Mapping[str, Command] | None
     ) -> Mapping[str, Command] | None:
-        """A tick's commands in match ``b``: the ones given, and every kept ``velocity`` target
-        shaped again (as the single env's)."""
-        held: dict[str, Command] = {}
-        for codec in self.codecs[b].values():
-            held.update(codec.hold(given))
-        if not held:
-            return given
-        if given:
-            held.update(given)
-        return held
+        """A tick's commands in match ``b`` (as the single env's)."""
+        return tick_commands(self.codecs[b].values(), given)
 
     def _frames(self, rows: npt.NDArray[np.intp]) -> None:
         assert self.batch is not None
@@ -510,16 +504,8 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             sources = estimates
         else:
             sources = [m.snapshot for m in chosen]
-        if len(sources) == 1:  # a batch of one: its arrays as they are (fill broadcasts them)
-            one = sources[0]
-            self.state.fill(
-                rows,
-                one.ball_position.reshape(1, 2),
-                one.ball_velocity.reshape(1, 2),
-                one.robot_pose.reshape(1, -1),
-                one.robot_velocity.reshape(1, -1),
-                rotated,
-            )
+        if len(sources) == 1:
+            self._fill_one(rows, sources[0], rotated)
             return
         k = len(sources)
         join = np.concatenate
@@ -542,8 +528,18 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
                 rotated = _ROTATED
         else:
             one = match.snapshot
+        self._fill_one(ALL, one, rotated)
+
+    def _fill_one(
+        self,
+        rows: npt.NDArray[np.intp] | slice,
+        one: Estimate | Snapshot,
+        rotated: BoolArray | None,
+    ) -> None:
+        """The state rows ``rows`` (one match's) from ``one``: its arrays as they are (the
+        fill broadcasts them)."""
         self.state.fill(
-            ALL,
+            rows,
             one.ball_position.reshape(1, 2),
             one.ball_velocity.reshape(1, 2),
             one.robot_pose.reshape(1, -1),
@@ -590,7 +586,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
         return {
             "score": match.referee.score,
             "events": [e.to_dict() for e in events] if events else [],
-            "restart": _restart(events),
+            "restart": restart_of(events),
             "t_s": match.world.time_s,
             "reward_terms": dict(
                 zip(TERMS, self.rewards[self.teams[t]].terms[:, b].tolist(), strict=True)
@@ -627,7 +623,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             ev = all_events[j // n_teams]
             if ev:
                 events[j] = [e.to_dict() for e in ev]
-                restart[j] = _restart(ev)
+                restart[j] = restart_of(ev)
             else:
                 events[j] = []
         t_s = spread(np.array([matches[b].world.time_s for b in rows.tolist()], dtype=np.float64))
@@ -664,7 +660,7 @@ class MiroSotVectorEnv(gym.vector.VectorEnv[np.ndarray, np.ndarray, np.ndarray])
             ev = all_events[j // n_teams]
             if ev:
                 events[j] = [e.to_dict() for e in ev]
-                restart[j] = _restart(ev)
+                restart[j] = restart_of(ev)
             else:
                 events[j] = []
         t_s = np.array([m.world.time_s for m in self.batch.matches], dtype=np.float64)
@@ -745,13 +741,3 @@ def _truth(given: Sequence[Snapshot | Step | None]) -> tuple[Any, Any, Any]:
         np.stack([s.robot_pose for s in snaps]),
         np.stack([s.wheel_speed for s in snaps]),
     )
-
-
-def _restart(events: Sequence[Event]) -> str | None:
-    if not events:
-        return None
-    return next((str(e.kind) for e in reversed(events) if e.kind in PLACEMENTS), None)
-
-
-def _whole(value: object) -> bool:
-    return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
